@@ -6,8 +6,8 @@
 
 use divan::{black_box, Bencher};
 use supertwist_control::{
-    Controller, ControllerConfig, Estimate, FlightMode, Inputs, MissionItem, Real, Sticks, Vec3,
-    YawSetting, MAX_MISSION_ITEMS,
+    Controller, ControllerConfig, Estimate, FlightMode, HorizontalSetpoint, Inputs, MissionItem,
+    Real, Sticks, Vec3, VerticalSetpoint, YawSetting, MAX_MISSION_ITEMS,
 };
 
 fn main() {
@@ -45,9 +45,20 @@ fn run(bencher: Bencher, mode: FlightMode) {
     let mut inp = inputs();
     let step = |ctl: &mut Controller, inp: &mut Inputs| {
         let out = ctl.update(black_box(inp));
-        inp.estimate.position = out.telemetry.position_ref;
-        inp.estimate.velocity = out.telemetry.velocity_ref;
-        inp.estimate.euler = out.telemetry.euler_ref;
+        // Perfect tracking: the references become the estimate (read by reference, as a
+        // flight loop that does not publish telemetry this step would).
+        let sp = ctl.last_setpoint();
+        if let HorizontalSetpoint::Position { x, y } = sp.horizontal {
+            inp.estimate.position.x = x.pos;
+            inp.estimate.position.y = y.pos;
+            inp.estimate.velocity.x = x.vel;
+            inp.estimate.velocity.y = y.vel;
+        }
+        if let VerticalSetpoint::Altitude(z) = sp.vertical {
+            inp.estimate.position.z = z.pos;
+            inp.estimate.velocity.z = z.vel;
+        }
+        inp.estimate.euler = ctl.stack().last().euler_ref;
         out
     };
     // Warm up into cruise.
@@ -94,7 +105,9 @@ fn stack_only(bencher: Bencher) {
         vertical: VerticalSetpoint::Altitude(AxisRef::hold(10.1)),
         yaw: AxisRef::hold(0.1),
     };
-    bencher.bench_local(|| black_box(stack.update(&cfg, black_box(&est), black_box(&sp), 0.001)));
+    bencher.bench_local(|| {
+        black_box(stack.update(&cfg, black_box(&est), black_box(&sp), 0.001));
+    });
 }
 
 /// The mode manager and the autonomous mode alone (no stack), for attribution.
@@ -102,7 +115,8 @@ fn stack_only(bencher: Bencher) {
 fn manager_and_autonomous_mode_only(bencher: Bencher) {
     use supertwist_control::{
         manager::ModeManager,
-        modes::{Autonomous, Availability, FlightTask, ModeInput},
+        mode::{Availability, RcFailsafe},
+        modes::{Autonomous, FlightTask, ModeInput},
         telemetry::Events,
     };
     let cfg = ControllerConfig::default();
@@ -126,6 +140,7 @@ fn manager_and_autonomous_mode_only(bencher: Bencher) {
             estimate: &inp.estimate,
             sticks: &inp.sticks,
             mission: &items,
+            rc_failsafe: RcFailsafe::None,
             dt: 0.001,
         };
         mode.activate(&mi, None);
@@ -138,6 +153,7 @@ fn manager_and_autonomous_mode_only(bencher: Bencher) {
             estimate: &inp.estimate,
             sticks: &inp.sticks,
             mission: &items,
+            rc_failsafe: RcFailsafe::None,
             dt: 0.001,
         };
         let sp = mode.update(black_box(&mi));

@@ -1,5 +1,11 @@
 //! The top-level controller: mode manager + modes + shared stack + mixer, one `update` per step.
 //!
+//! The interface follows PX4's rate controller, where status is pulled when it is published:
+//! [`Controller::update`] returns a [`Command`] (the rotor-speed commands and the update's
+//! [`Events`], a few tens of bytes), and the [`Telemetry`] is read on demand with
+//! [`Controller::telemetry`] or [`Controller::fill_telemetry`] (a logger row, a ground-station
+//! message) from the state the update left.
+//!
 //! One [`Controller::update`]:
 //! 1. sanitises the inputs (see below);
 //! 2. runs the [`ModeManager`] on the mode request, the requirements available and the RC link
@@ -11,7 +17,7 @@
 //!    setpoint **before** the stack update, so U1..U4 are continuous across the switch
 //!    (bumpless transfer; for manual thrust the mode itself starts Th_r at the value that
 //!    reproduces the previous U1);
-//! 6. runs the [`ControlStack`] (laws and mixer) and reports the [`Telemetry`].
+//! 6. runs the [`ControlStack`] (laws and mixer) and returns the [`Command`].
 //!
 //! Nothing allocates; the mission lives in a fixed [`MissionStore`].
 //!
@@ -32,17 +38,15 @@
 
 use crate::{
     estimate::{Estimate, Sticks},
-    manager::{ModeManager, RcFailsafe},
-    mission::{MissionError, MissionItem},
-    modes::{
-        Altitude, Autonomous, Availability, FlightMode, FlightTask, GpsFixed, Manual, MissionStore,
-        ModeInput, Previous,
-    },
-    params::ControllerConfig,
+    manager::ModeManager,
+    math::{valid_dt, vec_finite},
+    mission::{MissionError, MissionItem, MissionStore},
+    mode::{Availability, FlightMode},
+    modes::{ModeInput, Modes, Previous},
+    params::{ConfigError, ControllerConfig},
     setpoint::{HorizontalSetpoint, Setpoint, VerticalSetpoint},
-    stack::{ControlStack, StackOutput},
-    telemetry::{Events, ModeReason, Telemetry},
-    trajectory::vec_finite,
+    stack::ControlStack,
+    telemetry::{Events, Telemetry},
     Real, Vec3,
 };
 
@@ -63,13 +67,13 @@ pub struct Inputs {
     pub dt: Real,
 }
 
-/// Output of one controller update.
+/// What one controller update returns: the rotor commands and what happened.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Output {
+pub struct Command {
     /// Rotor-speed commands ω_1..ω_4, rad/s, within [ω_min, ω_max] (0 when disarmed).
     pub rotor_speed_cmd: [Real; 4],
-    /// The controller's telemetry of itself.
-    pub telemetry: Telemetry,
+    /// Events of this update (mode changes, refusals, mission progress, disarm).
+    pub events: Events,
 }
 
 /// The multi-mode flight controller.
@@ -81,11 +85,10 @@ pub struct Controller {
     fresh: bool,
     /// The manager changed mode; activate (with preload) at the next update that runs the laws.
     pending_activation: bool,
+    /// Disarmed by a detected landing at the last update; the stack is reset at the next one.
+    just_disarmed: bool,
     manager: ModeManager,
-    manual: Manual,
-    altitude: Altitude,
-    gps_fixed: GpsFixed,
-    autonomous: Autonomous,
+    modes: Modes,
     mission: MissionStore,
     stack: ControlStack,
     last_setpoint: Setpoint,
@@ -97,21 +100,21 @@ impl Controller {
     /// A disarmed controller in `initial_mode`. Requirements are checked from the first update
     /// on (an unavailable initial mode degrades there, with the reason reported).
     pub fn new(config: ControllerConfig, initial_mode: FlightMode) -> Self {
+        let mut stack = ControlStack::new();
+        stack.configure(&config);
         Self {
-            config,
             armed: false,
             fresh: true,
             pending_activation: false,
+            just_disarmed: false,
             manager: ModeManager::new(initial_mode),
-            manual: Manual::new(),
-            altitude: Altitude::new(),
-            gps_fixed: GpsFixed::new(),
-            autonomous: Autonomous::new(),
+            modes: Modes::new(),
             mission: MissionStore::new(),
-            stack: ControlStack::new(),
+            stack,
             last_setpoint: Setpoint::level(0.0),
             last_good: Estimate::default(),
             last_rotor: [0.0; 4],
+            config,
         }
     }
 
@@ -120,10 +123,15 @@ impl Controller {
         &self.config
     }
 
-    /// Replaces the configuration (gains pushed in flight, e.g. by a ground station). The STA
-    /// integral states are kept.
-    pub fn set_config(&mut self, config: ControllerConfig) {
+    /// Replaces the configuration (gains pushed in flight, e.g. by a ground station) after
+    /// [`ControllerConfig::validate`]; an invalid one is refused and the old one kept. The STA
+    /// integral states are kept; the gains and the mixer are pushed into the stack here, not at
+    /// every update.
+    pub fn set_config(&mut self, config: ControllerConfig) -> Result<(), ConfigError> {
+        config.validate()?;
         self.config = config;
+        self.stack.configure(&self.config);
+        Ok(())
     }
 
     /// Loads a mission (validated, then copied into fixed on-board storage; on error the previous
@@ -131,7 +139,7 @@ impl Controller {
     /// re-plans from the current state at the next update.
     pub fn set_mission(&mut self, items: &[MissionItem]) -> Result<(), MissionError> {
         self.mission.set(items)?;
-        self.autonomous.restart();
+        self.modes.mission_changed();
         if self.manager.active() == FlightMode::Autonomous {
             self.pending_activation = true;
         }
@@ -149,6 +157,7 @@ impl Controller {
         if !self.armed {
             self.armed = true;
             self.fresh = true;
+            self.just_disarmed = false;
             self.stack.reset();
         }
     }
@@ -156,6 +165,7 @@ impl Controller {
     /// Disarms the motors (rotor commands go to 0, the stack is reset).
     pub fn disarm(&mut self) {
         self.armed = false;
+        self.just_disarmed = false;
         self.stack.reset();
         self.last_rotor = [0.0; 4];
     }
@@ -245,10 +255,15 @@ impl Controller {
         }
     }
 
-    /// One control step.
-    pub fn update(&mut self, inputs: &Inputs) -> Output {
+    /// One control step: the rotor commands and the events of this update. The telemetry of
+    /// the step is read afterwards with [`Self::telemetry`] when it is wanted.
+    pub fn update(&mut self, inputs: &Inputs) -> Command {
+        if self.just_disarmed {
+            self.just_disarmed = false;
+            self.stack.reset();
+        }
         let mut events = Events::default();
-        let dt_ok = inputs.dt.is_finite() && inputs.dt > 0.0;
+        let dt_ok = valid_dt(inputs.dt);
         let dt = if dt_ok { inputs.dt.min(MAX_DT_S) } else { 0.0 };
         let (est, attitude_ok) = self.sanitize_estimate(&inputs.estimate);
         let (sticks, rc_valid) = Self::sanitize_sticks(&inputs.sticks);
@@ -270,19 +285,16 @@ impl Controller {
             } else {
                 [0.0; 4]
             };
-            let sp = self.last_setpoint;
-            let out = *self.stack.last();
-            return self.output(rotor, &est, &sp, &out, events);
+            return self.command(rotor, events);
         }
 
-        self.altitude
-            .set_failsafe_land(decision.rc_failsafe == RcFailsafe::Land);
         let mode = decision.active;
         let input = ModeInput {
             config: &self.config,
             estimate: &est,
             sticks: &sticks,
             mission: self.mission.items(),
+            rc_failsafe: decision.rc_failsafe,
             dt,
         };
         let activate = self.pending_activation || self.fresh;
@@ -295,68 +307,67 @@ impl Controller {
                 euler_ref: last.euler_ref,
             };
             let prev = if self.fresh { None } else { Some(&prev) };
-            match mode {
-                FlightMode::Manual => self.manual.activate(&input, prev),
-                FlightMode::Altitude => self.altitude.activate(&input, prev),
-                FlightMode::GpsFixed => self.gps_fixed.activate(&input, prev),
-                FlightMode::Autonomous => self.autonomous.activate(&input, prev),
-            }
+            self.modes.activate(mode, &input, prev);
         }
-        let sp = match mode {
-            FlightMode::Manual => self.manual.update(&input),
-            FlightMode::Altitude => self.altitude.update(&input),
-            FlightMode::GpsFixed => self.gps_fixed.update(&input),
-            FlightMode::Autonomous => self.autonomous.update(&input),
-        };
+        let mode_out = self.modes.update(mode, &input);
+        let sp = mode_out.setpoint;
         if preload {
             self.stack.preload_for_continuity(&self.config, &est, &sp);
         }
         self.pending_activation = false;
         self.fresh = false;
-        let out = self.stack.update(&self.config, &est, &sp, dt);
+        self.stack.update(&self.config, &est, &sp, dt);
+        let rotor = self.stack.last().rotor_speed_cmd;
 
-        if !out.rotor_speed_cmd.iter().all(|w| w.is_finite()) {
+        if !rotor.iter().all(|w| w.is_finite()) {
             // Absurd inputs overflowed somewhere: start the laws and the mode afresh.
             self.stack.reset();
             self.fresh = true;
-            let rotor = self.last_rotor;
-            let out = *self.stack.last();
-            return self.output(rotor, &est, &sp, &out, events);
+            return self.command(self.last_rotor, events);
         }
         self.last_setpoint = sp;
-        self.last_rotor = out.rotor_speed_cmd;
+        self.last_rotor = rotor;
 
-        let mut landed = false;
-        if mode == FlightMode::Autonomous {
-            let ev = self.autonomous.events();
-            events.waypoint_reached = ev.reached;
-            events.mission_complete = ev.completed;
-            landed = ev.landed;
-        } else if mode == FlightMode::Altitude && self.altitude.landed() {
-            landed = true;
-        }
-        let mut rotor = out.rotor_speed_cmd;
-        if landed {
+        events.waypoint_reached = mode_out.events.reached;
+        events.mission_complete = mode_out.events.completed;
+        if mode_out.events.landed {
             events.disarmed = true;
-            self.disarm();
-            rotor = [0.0; 4];
+            self.armed = false;
+            self.last_rotor = [0.0; 4];
+            // The stack is reset at the next update, so that this step's telemetry still shows
+            // the laws' last output.
+            self.just_disarmed = true;
+            return self.command([0.0; 4], events);
         }
-        self.output(rotor, &est, &sp, &out, events)
+        self.command(rotor, events)
     }
 
-    fn output(
-        &self,
-        rotor: [Real; 4],
-        est: &Estimate,
-        sp: &Setpoint,
-        out: &StackOutput,
-        events: Events,
-    ) -> Output {
+    #[inline]
+    fn command(&self, rotor: [Real; 4], events: Events) -> Command {
+        Command {
+            rotor_speed_cmd: rotor,
+            events,
+        }
+    }
+
+    /// The telemetry of the last update (see [`Self::fill_telemetry`]).
+    pub fn telemetry(&self) -> Telemetry {
+        let mut t = Telemetry::initial(self.manager.active());
+        self.fill_telemetry(&mut t);
+        t
+    }
+
+    /// Fills `t` with the telemetry of the last update: mode, references, the laws' σ, integrals,
+    /// known parts and virtual controls, U before and after mixing, mission progress. References
+    /// are the last setpoint's where it has them (and the vehicle is armed), else the last
+    /// estimate's position and velocity.
+    pub fn fill_telemetry(&self, t: &mut Telemetry) {
+        let est = &self.last_good;
         let mut pos = est.position;
         let mut vel = est.velocity;
         let mut acc = Vec3::zeros();
-        if self.armed || events.disarmed {
-            if let HorizontalSetpoint::Position { x, y } = sp.horizontal {
+        if self.armed || self.just_disarmed {
+            if let HorizontalSetpoint::Position { x, y } = self.last_setpoint.horizontal {
                 pos.x = x.pos;
                 pos.y = y.pos;
                 vel.x = x.vel;
@@ -364,41 +375,33 @@ impl Controller {
                 acc.x = x.acc;
                 acc.y = y.acc;
             }
-            if let VerticalSetpoint::Altitude(z) = sp.vertical {
+            if let VerticalSetpoint::Altitude(z) = self.last_setpoint.vertical {
                 pos.z = z.pos;
                 vel.z = z.vel;
                 acc.z = z.acc;
             }
         }
+        let out = self.stack.last();
         let mode = self.manager.active();
-        let complete = self.autonomous.is_complete();
-        let mut reason = self.manager.reason();
-        if mode == FlightMode::Autonomous
-            && complete
-            && matches!(reason, ModeReason::Requested | ModeReason::Initial)
-        {
-            reason = ModeReason::MissionComplete;
-        }
-        Output {
-            rotor_speed_cmd: rotor,
-            telemetry: Telemetry {
-                mode,
-                intended_mode: self.manager.intended(),
-                mode_reason: reason,
-                armed: self.armed,
-                position_ref: pos,
-                velocity_ref: vel,
-                acceleration_ref: acc,
-                euler_ref: out.euler_ref,
-                sigma: out.sigma,
-                sta_integral: out.sta_integral,
-                u_cmd: out.u_cmd,
-                u_mixed: out.u_mixed,
-                saturated: out.saturated,
-                mission_index: self.autonomous.mission_index(),
-                mission_complete: complete,
-                events,
-            },
-        }
+        let (mission_index, mission_complete) = self.modes.mission_progress();
+        *t = Telemetry {
+            mode,
+            intended_mode: self.manager.intended(),
+            mode_reason: self.modes.reported_reason(mode, self.manager.reason()),
+            armed: self.armed,
+            position_ref: pos,
+            velocity_ref: vel,
+            acceleration_ref: acc,
+            euler_ref: out.euler_ref,
+            sigma: out.sigma,
+            sta_integral: out.sta_integral,
+            known: out.known,
+            virtual_control: out.virtual_control,
+            u_cmd: out.u_cmd,
+            u_mixed: out.u_mixed,
+            saturated: out.saturated,
+            mission_index,
+            mission_complete,
+        };
     }
 }

@@ -5,7 +5,9 @@
 //! takes `dt` explicitly (PX4's `lib/` pattern: the law is a plain struct, gains are pushed in).
 //!
 //! Layers, top to bottom:
-//! - [`Controller`] ([`controller`]): one `update(&Inputs) -> Output` per control step.
+//! - [`Controller`] ([`controller`]): one `update(&Inputs) -> Command` per control step; the
+//!   [`Telemetry`] is pulled on demand.
+//! - [`mode`]: the mode vocabulary (numbers, requirements, reasons).
 //! - [`manager`]: the mode manager, the switching signal ρ(t), refusals and degradations.
 //! - [`modes`]: one file per flight mode; a mode only produces a [`Setpoint`].
 //! - [`stack`]: the one shared controller stack that executes any [`Setpoint`]: position x/y
@@ -25,6 +27,7 @@ pub mod manager;
 pub mod math;
 pub mod mission;
 pub mod mixer;
+pub mod mode;
 pub mod modes;
 pub mod params;
 pub mod setpoint;
@@ -33,13 +36,13 @@ pub mod stack;
 pub mod telemetry;
 pub mod trajectory;
 
-pub use controller::{Controller, Inputs, Output};
+pub use controller::{Command, Controller, Inputs};
 pub use estimate::{Estimate, Sticks};
 pub use mission::{ItemKind, MissionError, MissionItem, YawSetting, MAX_MISSION_ITEMS};
-pub use modes::FlightMode;
-pub use params::{ControllerConfig, Gains, Limits, NominalParams};
+pub use mode::{FlightMode, ModeReason};
+pub use params::{ConfigError, ControllerConfig, Gains, Limits, NominalParams};
 pub use setpoint::{AxisRef, HorizontalSetpoint, Setpoint, VerticalSetpoint};
-pub use telemetry::Telemetry;
+pub use telemetry::{Event, Events, Telemetry};
 
 /// The controller's scalar type.
 ///

@@ -4,7 +4,7 @@
 //!
 //! Rules, applied every update in this order:
 //! 1. **Requests** (from a scenario schedule, an RC switch or a ground station) may arrive at any
-//!    instant. A request whose [`crate::modes::Requirements`] are met becomes the *intended* mode; otherwise it
+//!    instant. A request whose [`crate::mode::Requirements`] are met becomes the *intended* mode; otherwise it
 //!    is refused with a [`ModeReason`] (readable with [`ModeReason::text`]), reported in
 //!    [`Events::refused`], and nothing else changes.
 //! 2. **Degradation** (PX4's pattern): the target mode is the intended mode if its requirements
@@ -23,8 +23,9 @@
 //! At most one mode change is reported per update, in [`Events::mode_changed`].
 
 use crate::{
-    modes::{Availability, FlightMode},
-    telemetry::{Events, ModeReason},
+    math::valid_dt,
+    mode::{Availability, FlightMode, ModeReason, RcFailsafe},
+    telemetry::Events,
     Real,
 };
 
@@ -33,20 +34,6 @@ use crate::{
 pub const RETURN_HOLD_S: Real = 1.0;
 /// The RC link is lost after this long without valid sticks, s (issue 5: 0.5 s).
 pub const RC_LOSS_TIMEOUT_S: Real = 0.5;
-
-/// What the RC-loss failsafe asks of the modes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum RcFailsafe {
-    /// No failsafe.
-    #[default]
-    None,
-    /// Holding position in GPS fixed.
-    HoldPosition,
-    /// Altitude mode: hold altitude, then descend slowly and land.
-    Land,
-    /// Manual mode with centred sticks (no altitude estimate: nothing better is possible).
-    Level,
-}
 
 /// The manager's decision for one update.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -133,7 +120,7 @@ impl ModeManager {
         dt: Real,
         events: &mut Events,
     ) -> Decision {
-        let dt = if dt.is_finite() && dt > 0.0 { dt } else { 0.0 };
+        let dt = if valid_dt(dt) { dt } else { 0.0 };
         let mut requested_now = false;
         if let Some(r) = request {
             match r.requirements().first_missing(avail) {

@@ -3,7 +3,7 @@
 //! `core` has no `sqrt`, `sin`, `tanh`, ... for floats; these functions route to `libm`, which
 //! is what runs on the microcontroller too, so host and target compute the same thing.
 
-use crate::Real;
+use crate::{Real, Vec3};
 
 type L = libm::Libm<Real>;
 
@@ -65,7 +65,8 @@ pub fn sign(x: Real) -> Real {
         0.0
     }
 }
-/// Wraps an angle to (−π, π].
+/// Wraps an angle to [−π, π): the one angle wrap of the project (the sim crate's frames use it
+/// too).
 #[inline]
 pub fn wrap_pi(a: Real) -> Real {
     let two_pi = 2.0 * PI;
@@ -74,6 +75,63 @@ pub fn wrap_pi(a: Real) -> Real {
         w += two_pi;
     }
     w - PI
+}
+
+/// Whether `dt` is a usable time step, s: positive and finite. The one check every part of the
+/// controller applies before integrating.
+#[inline]
+pub fn valid_dt(dt: Real) -> bool {
+    dt.is_finite() && dt > 0.0
+}
+
+/// All three components finite.
+#[inline]
+pub fn vec_finite(v: &Vec3) -> bool {
+    v.x.is_finite() && v.y.is_finite() && v.z.is_finite()
+}
+
+/// Sines and cosines of Euler angles (φ, θ, ψ), taken once and shared by the laws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trig {
+    /// sin φ.
+    pub sf: Real,
+    /// cos φ.
+    pub cf: Real,
+    /// sin θ.
+    pub st: Real,
+    /// cos θ.
+    pub ct: Real,
+    /// sin ψ.
+    pub sp: Real,
+    /// cos ψ.
+    pub cp: Real,
+}
+
+impl Trig {
+    /// The sines and cosines of `euler` = (φ, θ, ψ), rad.
+    #[inline]
+    pub fn of(euler: &Vec3) -> Self {
+        Self {
+            sf: sin(euler.x),
+            cf: cos(euler.x),
+            st: sin(euler.y),
+            ct: cos(euler.y),
+            sp: sin(euler.z),
+            cp: cos(euler.z),
+        }
+    }
+
+    /// The body thrust axis in the world frame, R(Θ) e₃ of eq. (1)/(28):
+    /// (Sφ Sψ + Cφ Sθ Cψ, −Sφ Cψ + Cφ Sθ Sψ, Cφ Cθ). Its x and y are the pseudo-controls
+    /// U_x, U_y of eq. (28). The one place this rotation is written.
+    #[inline]
+    pub fn thrust_axis(&self) -> Vec3 {
+        Vec3::new(
+            self.sf * self.sp + self.cf * self.st * self.cp,
+            -self.sf * self.cp + self.cf * self.st * self.sp,
+            self.cf * self.ct,
+        )
+    }
 }
 
 #[cfg(test)]

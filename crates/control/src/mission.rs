@@ -1,6 +1,6 @@
 //! Missions for the autonomous mode: a fixed-capacity list of items (no allocation).
 
-use crate::{Real, Vec3};
+use crate::{math::vec_finite, Real, Vec3};
 
 /// Largest number of items a mission holds on board. 256 items of ~48 bytes is 12 KiB, which fits
 /// a Cortex-M4's RAM; ArduPilot's default EEPROM mission holds a few hundred.
@@ -75,4 +75,126 @@ pub enum MissionError {
         /// Index of the offending item.
         index: usize,
     },
+}
+
+/// On-board mission storage: a fixed array, no allocation (see [`MAX_MISSION_ITEMS`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MissionStore {
+    items: [MissionItem; MAX_MISSION_ITEMS],
+    len: usize,
+}
+
+const EMPTY_ITEM: MissionItem = MissionItem {
+    kind: ItemKind::Waypoint,
+    target: Vec3::new(0.0, 0.0, 0.0),
+    yaw: YawSetting::Hold,
+    acceptance_radius_m: None,
+    hold_s: 0.0,
+    speed_mps: None,
+};
+
+impl Default for MissionStore {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl MissionStore {
+    /// An empty mission.
+    pub const fn new() -> Self {
+        Self {
+            items: [EMPTY_ITEM; MAX_MISSION_ITEMS],
+            len: 0,
+        }
+    }
+
+    /// Checks a mission: at most [`MAX_MISSION_ITEMS`] items; every number finite; an acceptance
+    /// radius and a speed, when given, strictly positive (0 would never be reached); a hold time
+    /// not negative.
+    pub fn validate(items: &[MissionItem]) -> Result<(), MissionError> {
+        if items.len() > MAX_MISSION_ITEMS {
+            return Err(MissionError::TooManyItems { count: items.len() });
+        }
+        for (index, it) in items.iter().enumerate() {
+            let heading_ok = match it.yaw {
+                YawSetting::Heading(h) => h.is_finite(),
+                _ => true,
+            };
+            let radius_ok = it
+                .acceptance_radius_m
+                .is_none_or(|r| r.is_finite() && r > 0.0);
+            let speed_ok = it.speed_mps.is_none_or(|v| v.is_finite() && v > 0.0);
+            let hold_ok = it.hold_s.is_finite() && it.hold_s >= 0.0;
+            if !(vec_finite(&it.target) && heading_ok && radius_ok && speed_ok && hold_ok) {
+                return Err(MissionError::InvalidItem { index });
+            }
+        }
+        Ok(())
+    }
+
+    /// Validates and copies `items`; on error the stored mission is left unchanged.
+    pub fn set(&mut self, items: &[MissionItem]) -> Result<(), MissionError> {
+        Self::validate(items)?;
+        self.items[..items.len()].copy_from_slice(items);
+        self.len = items.len();
+        Ok(())
+    }
+
+    /// The stored items.
+    pub fn items(&self) -> &[MissionItem] {
+        &self.items[..self.len]
+    }
+
+    /// Number of items.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// No items.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validation_names_the_bad_item() {
+        let mut items = [MissionItem::waypoint(0.0, 0.0, 5.0, YawSetting::Hold); 3];
+        assert_eq!(MissionStore::validate(&items), Ok(()));
+        items[1].hold_s = -1.0;
+        assert_eq!(
+            MissionStore::validate(&items),
+            Err(MissionError::InvalidItem { index: 1 })
+        );
+        items[1].hold_s = 0.0;
+        items[2].target.x = Real::NAN;
+        assert_eq!(
+            MissionStore::validate(&items),
+            Err(MissionError::InvalidItem { index: 2 })
+        );
+        items[2].target.x = 0.0;
+        items[0].acceptance_radius_m = Some(0.0);
+        assert_eq!(
+            MissionStore::validate(&items),
+            Err(MissionError::InvalidItem { index: 0 })
+        );
+    }
+
+    #[test]
+    fn too_many_items_are_refused_and_the_old_mission_kept() {
+        let mut store = MissionStore::new();
+        let one = [MissionItem::waypoint(1.0, 2.0, 3.0, YawSetting::Hold)];
+        store.set(&one).unwrap();
+        let many = [one[0]; MAX_MISSION_ITEMS + 1];
+        assert_eq!(
+            store.set(&many),
+            Err(MissionError::TooManyItems {
+                count: MAX_MISSION_ITEMS + 1
+            })
+        );
+        assert_eq!(store.items(), &one);
+    }
 }

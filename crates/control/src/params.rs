@@ -175,3 +175,71 @@ impl Default for Gains {
         }
     }
 }
+
+/// A configuration value out of its range: the field (as the scenario spells it), its value and
+/// what was expected.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConfigError {
+    /// The field, e.g. `gains.lambda`.
+    pub field: &'static str,
+    /// The offending value.
+    pub value: Real,
+    /// What was expected, e.g. "finite and > 0".
+    pub expected: &'static str,
+}
+
+impl core::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "{} = {}: expected {}",
+            self.field, self.value, self.expected
+        )
+    }
+}
+
+impl ControllerConfig {
+    /// Checks that every gain is finite and positive (integral limits not negative), and that the
+    /// nominal mass, inertias, thrust factor and arm length are finite and positive.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let positive = |field: &'static str, values: &[Real]| {
+            for &value in values {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(ConfigError {
+                        field,
+                        value,
+                        expected: "finite and > 0",
+                    });
+                }
+            }
+            Ok(())
+        };
+        let g = &self.gains;
+        positive("gains.lambda", &g.lambda)?;
+        positive("gains.alpha", &g.alpha)?;
+        positive("gains.k", &g.k)?;
+        positive("gains.epsilon", &g.epsilon[..3])?;
+        for &value in &g.integral_limit {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ConfigError {
+                    field: "gains.integral_limit",
+                    value,
+                    expected: "finite and >= 0",
+                });
+            }
+        }
+        let v = &self.vehicle;
+        positive(
+            "nominal",
+            &[
+                v.mass,
+                v.arm_length,
+                v.ixx,
+                v.iyy,
+                v.izz,
+                v.thrust_coeff,
+                v.torque_coeff,
+            ],
+        )
+    }
+}

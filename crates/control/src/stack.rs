@@ -37,14 +37,21 @@
 //!
 //! # dt
 //! A `dt` that is not positive and finite runs the laws but advances no integral or filter.
+//!
+//! # Configuration
+//! The gains, the mixer and the tilt limit's sine are pushed in by [`ControlStack::configure`]
+//! when the configuration changes (PX4's pattern), not recomputed at every update. The
+//! configuration passed to [`ControlStack::update`] supplies the nominal parameters and limits
+//! the laws read; it must be the one last given to `configure`.
 
 use crate::{
     estimate::Estimate,
     laws::{self, altitude, attitude, position, thrust},
+    math::{valid_dt, Trig},
     mixer::Mixer,
     params::{ControllerConfig, Gains},
     setpoint::{HorizontalSetpoint, Setpoint, VerticalSetpoint},
-    sta::{valid_dt, Saturation, SuperTwisting, Switching},
+    sta::{Saturation, SuperTwisting, Switching},
     Real, Vec3,
 };
 
@@ -86,6 +93,12 @@ pub struct StackOutput {
     pub sigma: [Real; 6],
     /// STA integral states v_i after this step's update (m/s² for x, y, z; rad/s² for φ, θ, ψ).
     pub sta_integral: [Real; 6],
+    /// Known parts f̂_i of [x, y, z, φ, θ, ψ] applied as feed-forward (m/s², rad/s²); 0 for
+    /// channels not active this step.
+    pub known: [Real; 6],
+    /// Virtual controls V_i = STA_i(σ_i) + f̂_i of [x, y, z, φ, θ, ψ] (m/s², rad/s²), before the
+    /// input maps; 0 for channels not active this step.
+    pub virtual_control: [Real; 6],
     /// Attitude references (φ_r, θ_r, ψ_r) fed to the attitude STA this step, rad.
     pub euler_ref: Vec3,
 }
@@ -99,6 +112,8 @@ impl StackOutput {
         saturated: false,
         sigma: [0.0; 6],
         sta_integral: [0.0; 6],
+        known: [0.0; 6],
+        virtual_control: [0.0; 6],
         euler_ref: Vec3::new(0.0, 0.0, 0.0),
     };
 }
@@ -147,6 +162,7 @@ struct Eval {
     sigma: [Real; 6],
     switch_value: [Real; 6],
     known: [Real; 6],
+    v: [Real; 6],
     active: [bool; 6],
     u_cmd: [Real; 4],
     euler_ref: Vec3,
@@ -155,10 +171,13 @@ struct Eval {
 }
 
 /// The shared controller stack: six STA states, the reference-rate filter, the last rotor
-/// commands (for the gyroscopic feed-forward) and the last output.
+/// commands (for the gyroscopic feed-forward) and the last output; and what
+/// [`ControlStack::configure`] derived from the configuration (gains, mixer, tilt limit).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlStack {
     sta: [SuperTwisting; 6],
+    mixer: Mixer,
+    tilt: position::TiltLimit,
     ref_rate: RefRate,
     last_dt: Real,
     last: StackOutput,
@@ -172,19 +191,23 @@ impl Default for ControlStack {
 }
 
 impl ControlStack {
-    /// A stack at rest: zero integrals, empty filters, [`StackOutput::ZERO`] as last output.
-    /// Gains are pushed in from the configuration at every update.
+    /// A stack at rest configured with [`ControllerConfig::default`]: zero integrals, empty
+    /// filters, [`StackOutput::ZERO`] as last output. Use [`Self::configure`] for another
+    /// configuration.
     pub fn new() -> Self {
-        let g = Gains::default();
+        let cfg = ControllerConfig::default();
+        let g = &cfg.gains;
         Self {
             sta: core::array::from_fn(|i| {
                 SuperTwisting::new(
                     g.lambda[i],
                     g.alpha[i],
                     g.integral_limit[i],
-                    switching(&g, i),
+                    switching(g, i),
                 )
             }),
+            mixer: Mixer::new(&cfg.vehicle),
+            tilt: position::TiltLimit::of(&cfg.limits),
             ref_rate: RefRate::default(),
             last_dt: 0.0,
             last: StackOutput::ZERO,
@@ -195,13 +218,27 @@ impl ControlStack {
     /// Zeroes the integrals and filters; the last output becomes [`StackOutput::ZERO`] (no rotor
     /// speeds, so no gyroscopic feed-forward).
     pub fn reset(&mut self) {
-        *self = Self {
-            sta: self.sta,
-            ..Self::new()
-        };
         for s in &mut self.sta {
             s.reset();
         }
+        self.ref_rate = RefRate::default();
+        self.last_dt = 0.0;
+        self.last = StackOutput::ZERO;
+        self.last_saturation = [Saturation::None; 6];
+    }
+
+    /// Pushes the configuration in: the STA gains, the mixer of the nominal parameters and the
+    /// tilt limit. Call it when the configuration changes; the integral states are kept.
+    pub fn configure(&mut self, cfg: &ControllerConfig) {
+        let g = &cfg.gains;
+        for (i, s) in self.sta.iter_mut().enumerate() {
+            s.lambda = g.lambda[i];
+            s.alpha = g.alpha[i];
+            s.integral_limit = g.integral_limit[i];
+            s.switching = switching(g, i);
+        }
+        self.mixer = Mixer::new(&cfg.vehicle);
+        self.tilt = position::TiltLimit::of(&cfg.limits);
     }
 
     /// The output of the last [`Self::update`].
@@ -219,18 +256,18 @@ impl ControlStack {
         &self.sta[channel]
     }
 
-    /// One control step: executes `sp` on estimate `est` with configuration `cfg`, `dt` s after
-    /// the previous step.
+    /// One control step: executes `sp` on estimate `est` with configuration `cfg` (the one last
+    /// given to [`Self::configure`]), `dt` s after the previous step. Returns the step's output,
+    /// kept as [`Self::last`].
     pub fn update(
         &mut self,
         cfg: &ControllerConfig,
         est: &Estimate,
         sp: &Setpoint,
         dt: Real,
-    ) -> StackOutput {
-        self.push_gains(&cfg.gains);
+    ) -> &StackOutput {
         let e = self.evaluate(cfg, est, sp, dt);
-        let mix = Mixer::new(&cfg.vehicle).mix(e.u_cmd);
+        let mix = self.mixer.mix(e.u_cmd);
 
         let sat = [
             e.law_saturation[X],
@@ -259,9 +296,11 @@ impl ControlStack {
             saturated: mix.saturated(),
             sigma: e.sigma,
             sta_integral: core::array::from_fn(|i| self.sta[i].integral()),
+            known: e.known,
+            virtual_control: e.v,
             euler_ref: e.euler_ref,
         };
-        self.last
+        &self.last
     }
 
     /// Bumpless transfer: called at a mode switch with the new mode's first setpoint, BEFORE
@@ -290,7 +329,6 @@ impl ControlStack {
         est: &Estimate,
         sp: &Setpoint,
     ) {
-        self.push_gains(&cfg.gains);
         let (p, lim, g) = (&cfg.vehicle, &cfg.limits, &cfg.gains);
         let dt = self.last_dt;
         let target = self.last.u_cmd;
@@ -333,29 +371,26 @@ impl ControlStack {
         thrust::throttle_ref_for_thrust(&cfg.vehicle, &cfg.limits, est, self.last.u_cmd[0])
     }
 
-    fn push_gains(&mut self, g: &Gains) {
-        for (i, s) in self.sta.iter_mut().enumerate() {
-            s.lambda = g.lambda[i];
-            s.alpha = g.alpha[i];
-            s.integral_limit = g.integral_limit[i];
-            s.switching = switching(g, i);
-        }
-    }
-
     fn evaluate(&self, cfg: &ControllerConfig, est: &Estimate, sp: &Setpoint, dt: Real) -> Eval {
         let (p, lim, g) = (&cfg.vehicle, &cfg.limits, &cfg.gains);
         let mut e = Eval::default();
+        // Sines and cosines of the estimated attitude, once for every law.
+        let trig = Trig::of(&est.euler);
+        let tilt_cos = trig.cf * trig.ct;
 
         // 1. Vertical.
         let u1 = match sp.vertical {
-            VerticalSetpoint::Thrust { th_r } => thrust::manual_thrust(p, lim, est, th_r).u1,
+            VerticalSetpoint::Thrust { th_r } => {
+                thrust::manual_thrust_at_tilt(p, lim, est, tilt_cos, th_r).u1
+            }
             VerticalSetpoint::Altitude(r) => {
                 let s = altitude::surface(p, g.k[Z], est, &r);
                 e.switch_value[Z] = self.sta[Z].switching_value(s.sigma);
                 let v5 = self.sta[Z].output_with(s.sigma, e.switch_value[Z]) + s.known;
-                let cmd = altitude::thrust(p, lim, est, v5);
+                let cmd = altitude::thrust_at_tilt(p, lim, tilt_cos, v5);
                 e.sigma[Z] = s.sigma;
                 e.known[Z] = s.known;
+                e.v[Z] = v5;
                 e.active[Z] = true;
                 e.law_saturation[Z] = cmd.saturation;
                 cmd.u1
@@ -363,7 +398,7 @@ impl ControlStack {
         };
 
         // 2. Horizontal.
-        let tilt_limit = position::tilt_limit(lim);
+        let tilt_limit = self.tilt.limit;
         let (roll_ref, pitch_ref, rate) = match sp.horizontal {
             HorizontalSetpoint::Attitude { roll, pitch } => {
                 let r = laws::clamp(finite_or_zero(roll), -tilt_limit, tilt_limit);
@@ -381,10 +416,11 @@ impl ControlStack {
                     self.sta[X].output_with(s[0].sigma, e.switch_value[X]) + s[0].known,
                     self.sta[Y].output_with(s[1].sigma, e.switch_value[Y]) + s[1].known,
                 ];
-                let tilt = position::desired_attitude(p, lim, v, u1, est.euler.z);
+                let tilt = position::desired_attitude_at(p, &self.tilt, v, u1, trig.sp, trig.cp);
                 for (j, i) in [X, Y].into_iter().enumerate() {
                     e.sigma[i] = s[j].sigma;
                     e.known[i] = s[j].known;
+                    e.v[i] = v[j];
                     e.active[i] = true;
                     e.law_saturation[i] = tilt.saturation[j];
                 }
@@ -395,11 +431,25 @@ impl ControlStack {
                     VerticalSetpoint::Thrust { .. } => 0.0,
                 };
                 let a = [finite_or_zero(x.acc), finite_or_zero(y.acc)];
-                let a_norm = crate::math::sqrt(
-                    a[0] * a[0] + a[1] * a[1] + (p.gravity + z_acc) * (p.gravity + z_acc),
-                );
-                let ff = position::desired_attitude(p, lim, a, p.mass * a_norm, est.euler.z);
-                e.ref_rate = self.ref_rate.step([ff.roll, ff.pitch], dt);
+                // With no horizontal reference acceleration the feed-forward attitude is level
+                // (exactly: asin(0) = 0), so it is not computed.
+                let ff = if a[0] == 0.0 && a[1] == 0.0 {
+                    [0.0; 2]
+                } else {
+                    let a_norm = crate::math::sqrt(
+                        a[0] * a[0] + a[1] * a[1] + (p.gravity + z_acc) * (p.gravity + z_acc),
+                    );
+                    let t = position::desired_attitude_at(
+                        p,
+                        &self.tilt,
+                        a,
+                        p.mass * a_norm,
+                        trig.sp,
+                        trig.cp,
+                    );
+                    [t.roll, t.pitch]
+                };
+                e.ref_rate = self.ref_rate.step(ff, dt);
                 (tilt.roll, tilt.pitch, e.ref_rate.rate)
             }
         };
@@ -425,6 +475,7 @@ impl ControlStack {
             e.active[i] = true;
             e.switch_value[i] = self.sta[i].switching_value(s[j].sigma);
             v[j] = self.sta[i].output_with(s[j].sigma, e.switch_value[i]) + s[j].known;
+            e.v[i] = v[j];
         }
         let tau = attitude::torques(p, v);
         e.u_cmd = [u1, tau[0], tau[1], tau[2]];

@@ -1,42 +1,15 @@
-//! What the controller reports of its own state every update.
+//! What the controller reports: the [`Events`] of each update (returned with the rotor commands),
+//! and its [`Telemetry`], pulled when someone publishes it (PX4's `getRateControlStatus`): a
+//! logger row or a ground-station message, not every update.
 
-use crate::{modes::FlightMode, Real, Vec3};
+use core::fmt;
 
-/// Why the controller is in its current mode, or why a request was refused.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ModeReason {
-    /// The mode the controller starts in.
-    Initial,
-    /// The pilot, the scenario or the ground station asked for it.
-    Requested,
-    /// A requirement of the intended mode is missing: a position fix (GPS fixed, autonomous).
-    NoPositionFix,
-    /// A requirement is missing: an altitude estimate (altitude and above).
-    NoAltitudeEstimate,
-    /// A requirement is missing: no mission loaded (autonomous).
-    NoMission,
-    /// RC link lost in a mode that needs the pilot (failsafe).
-    RcLost,
-    /// The mission finished (autonomous then holds, or has landed).
-    MissionComplete,
-}
+use crate::{
+    mode::{FlightMode, ModeReason},
+    Real, Vec3,
+};
 
-impl ModeReason {
-    /// A short text a pilot can read, e.g. for MAVLink STATUSTEXT.
-    pub const fn text(self) -> &'static str {
-        match self {
-            ModeReason::Initial => "initial mode",
-            ModeReason::Requested => "requested",
-            ModeReason::NoPositionFix => "requires a position fix",
-            ModeReason::NoAltitudeEstimate => "requires an altitude estimate",
-            ModeReason::NoMission => "requires a mission",
-            ModeReason::RcLost => "RC lost",
-            ModeReason::MissionComplete => "mission complete",
-        }
-    }
-}
-
-/// Things that happened during one update.
+/// Things that happened during one update (a few bytes; usually all empty).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Events {
     /// The active mode changed: (from, to, reason).
@@ -51,7 +24,74 @@ pub struct Events {
     pub disarmed: bool,
 }
 
-/// The controller's telemetry of itself. Channel arrays are indexed [x, y, z, φ, θ, ψ].
+/// One thing that happened, for a log or a ground station. Its [`fmt::Display`] is the one text
+/// of each event that the simulator's records and the link's STATUSTEXT use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Event {
+    /// The active mode changed.
+    ModeChanged {
+        /// The mode before.
+        from: FlightMode,
+        /// The mode after.
+        to: FlightMode,
+        /// Why.
+        reason: ModeReason,
+    },
+    /// A mode request was refused.
+    Refused {
+        /// The mode asked for.
+        mode: FlightMode,
+        /// Why it was refused.
+        reason: ModeReason,
+    },
+    /// A mission item was reached.
+    WaypointReached(u16),
+    /// The mission was completed.
+    MissionComplete,
+    /// Landed and disarmed.
+    Disarmed,
+}
+
+impl fmt::Display for Event {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Event::ModeChanged { from, to, reason } => write!(f, "mode {from} -> {to} ({reason})"),
+            Event::Refused { mode, reason } => {
+                write!(f, "request for {mode} refused: {reason}")
+            }
+            Event::WaypointReached(i) => write!(f, "mission item {i} reached"),
+            Event::MissionComplete => f.write_str("mission complete"),
+            Event::Disarmed => f.write_str("landed and disarmed"),
+        }
+    }
+}
+
+impl Events {
+    /// No event happened.
+    pub fn is_empty(&self) -> bool {
+        *self == Events::default()
+    }
+
+    /// The events of this update, in a fixed order: mode change, refusal, waypoint reached,
+    /// mission complete, disarmed.
+    pub fn iter(&self) -> impl Iterator<Item = Event> {
+        let changed = self
+            .mode_changed
+            .map(|(from, to, reason)| Event::ModeChanged { from, to, reason });
+        let refused = self
+            .refused
+            .map(|(mode, reason)| Event::Refused { mode, reason });
+        let reached = self.waypoint_reached.map(Event::WaypointReached);
+        let complete = self.mission_complete.then_some(Event::MissionComplete);
+        let disarmed = self.disarmed.then_some(Event::Disarmed);
+        [changed, refused, reached, complete, disarmed]
+            .into_iter()
+            .flatten()
+    }
+}
+
+/// The controller's telemetry of itself, filled on demand by
+/// [`crate::Controller::fill_telemetry`]. Channel arrays are indexed [x, y, z, φ, θ, ψ].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Telemetry {
     /// Active mode.
@@ -74,6 +114,12 @@ pub struct Telemetry {
     pub sigma: [Real; 6],
     /// STA integral states v_i (σ_{i+1} in the paper's notation).
     pub sta_integral: [Real; 6],
+    /// Known part f̂_i of each channel's perturbation f̄_i, applied as feed-forward
+    /// (m/s² for x, y, z; rad/s² for φ, θ, ψ; 0 for channels not active).
+    pub known: [Real; 6],
+    /// Virtual controls V_i = STA_i(σ_i) + f̂_i of each channel (units as `known`; 0 for channels
+    /// not active): σ̇_i = f̄_i − V_i, so f̄_i − f̂_i can be estimated from a log.
+    pub virtual_control: [Real; 6],
     /// Commanded U1..U4 before mixing (N, N m, N m, N m): the paper's Figure 6.
     pub u_cmd: [Real; 4],
     /// U1..U4 the mixed rotor commands actually give, after saturation.
@@ -84,6 +130,59 @@ pub struct Telemetry {
     pub mission_index: u16,
     /// The mission has been completed.
     pub mission_complete: bool,
-    /// Events of this update.
-    pub events: Events,
+}
+
+impl Telemetry {
+    /// The telemetry of a controller that has not run yet: disarmed in `mode`, every reference
+    /// and law output zero.
+    pub const fn initial(mode: FlightMode) -> Self {
+        let zero = Vec3::new(0.0, 0.0, 0.0);
+        Self {
+            mode,
+            intended_mode: mode,
+            mode_reason: ModeReason::Initial,
+            armed: false,
+            position_ref: zero,
+            velocity_ref: zero,
+            acceleration_ref: zero,
+            euler_ref: zero,
+            sigma: [0.0; 6],
+            sta_integral: [0.0; 6],
+            known: [0.0; 6],
+            virtual_control: [0.0; 6],
+            u_cmd: [0.0; 4],
+            u_mixed: [0.0; 4],
+            saturated: false,
+            mission_index: 0,
+            mission_complete: false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::{string::ToString, vec::Vec};
+
+    #[test]
+    fn events_iterate_in_order_with_their_texts() {
+        let ev = Events {
+            refused: Some((FlightMode::GpsFixed, ModeReason::NoPositionFix)),
+            waypoint_reached: Some(3),
+            disarmed: true,
+            ..Events::default()
+        };
+        let texts: Vec<_> = ev.iter().map(|e| e.to_string()).collect();
+        assert_eq!(
+            texts,
+            [
+                "request for gps_fixed refused: requires a position fix",
+                "mission item 3 reached",
+                "landed and disarmed",
+            ]
+        );
+        assert!(Events::default().is_empty() && !ev.is_empty());
+        assert_eq!(Events::default().iter().count(), 0);
+    }
 }

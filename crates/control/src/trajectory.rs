@@ -14,7 +14,7 @@
 //!
 //! Times are local to each piece (a few tens of seconds at most), so `f32` keeps them precise.
 
-use crate::{math, setpoint::AxisRef, Real, Vec3};
+use crate::{math, math::vec_finite, setpoint::AxisRef, Real, Vec3};
 
 /// Smallest duration, speed or acceleration used as a divisor; guards against zero or negative
 /// configured limits (which then behave as "very slow" instead of producing NaN).
@@ -54,11 +54,6 @@ impl RefState3 {
     pub fn is_finite(&self) -> bool {
         vec_finite(&self.pos) && vec_finite(&self.vel) && vec_finite(&self.acc)
     }
-}
-
-/// All three components finite.
-pub fn vec_finite(v: &Vec3) -> bool {
-    v.x.is_finite() && v.y.is_finite() && v.z.is_finite()
 }
 
 /// Cubic smoothstep 3τ² − 2τ³ on [0, 1], clamped outside.
@@ -439,12 +434,21 @@ impl Line {
 pub struct Shaper {
     /// Current reference.
     pub state: RefState3,
+    /// The (dt, τ) for which `blend` was computed: the step is usually fixed, so 1 − e^{−dt/τ}
+    /// is taken once, not at every step.
+    blend_for: (Real, Real),
+    /// 1 − e^{−dt/τ} for `blend_for`.
+    blend: Real,
 }
 
 impl Shaper {
     /// A shaper at `state`.
-    pub fn new(state: RefState3) -> Self {
-        Self { state }
+    pub const fn new(state: RefState3) -> Self {
+        Self {
+            state,
+            blend_for: (Real::NAN, Real::NAN),
+            blend: 0.0,
+        }
     }
 
     /// Advances by `dt` s toward the velocity `vel_cmd` (m/s) with time constant `tau` (s) and
@@ -452,13 +456,17 @@ impl Shaper {
     pub fn step(&mut self, vel_cmd: Vec3, tau: Real, a_max: Real, dt: Real) -> RefState3 {
         let tau = tau.max(TINY);
         let a_max = a_max.max(TINY);
-        let s = &mut self.state;
-        let mut a_t = (vel_cmd - s.vel) / (4.0 * tau);
+        let mut a_t = (vel_cmd - self.state.vel) / (4.0 * tau);
         let n = a_t.norm();
         if n > a_max {
             a_t *= a_max / n;
         }
-        let blend = 1.0 - libm::Libm::<Real>::exp(-dt / tau);
+        if self.blend_for != (dt, tau) {
+            self.blend_for = (dt, tau);
+            self.blend = 1.0 - libm::Libm::<Real>::exp(-dt / tau);
+        }
+        let blend = self.blend;
+        let s = &mut self.state;
         let a_new = s.acc + (a_t - s.acc) * blend;
         // Trapezoidal integration of the (continuous, piecewise-exponential) acceleration.
         let v_new = s.vel + (s.acc + a_new) * (0.5 * dt);

@@ -96,12 +96,8 @@ fn switch_jump(from: FlightMode, to: FlightMode) -> Jump {
     let out = sim.step(Some(to));
     assert_eq!(out.telemetry.mode, to, "{from:?} -> {to:?} refused");
     assert_eq!(
-        out.telemetry.events.mode_changed,
-        Some((
-            from,
-            to,
-            supertwist_control::telemetry::ModeReason::Requested
-        ))
+        out.events.mode_changed,
+        Some((from, to, supertwist_control::ModeReason::Requested))
     );
     let at_switch = diff(&out.telemetry.u_cmd, &prev);
     let mut naive_stack = stack_before;

@@ -20,12 +20,16 @@ fn bad_dt_freezes_the_controller() {
     let before = *sim.ctl.stack();
     let rotor = sim.last.unwrap().rotor_speed_cmd;
     for dt in [0.0, -0.01, Real::NAN, Real::INFINITY, Real::NEG_INFINITY] {
-        let out = sim.ctl.update(&Inputs {
-            estimate: sim.estimate(),
-            sticks: Sticks::default(),
-            mode_request: None,
-            dt,
-        });
+        let estimate = sim.estimate();
+        let out = support::update(
+            &mut sim.ctl,
+            &Inputs {
+                estimate,
+                sticks: Sticks::default(),
+                mode_request: None,
+                dt,
+            },
+        );
         assert_eq!(out.rotor_speed_cmd, rotor, "dt = {dt}");
     }
     assert_eq!(*sim.ctl.stack(), before, "nothing advanced");
@@ -37,21 +41,27 @@ fn non_finite_estimates_are_lost_sensors() {
     sim.run(0.5, |_, _| {});
     let mut est = sim.estimate();
     est.position.x = Real::NAN;
-    let out = sim.ctl.update(&Inputs {
-        estimate: est,
-        sticks: Sticks::default(),
-        mode_request: None,
-        dt: 0.001,
-    });
+    let out = support::update(
+        &mut sim.ctl,
+        &Inputs {
+            estimate: est,
+            sticks: Sticks::default(),
+            mode_request: None,
+            dt: 0.001,
+        },
+    );
     assert_eq!(out.telemetry.mode, FlightMode::Altitude);
     assert!(out.rotor_speed_cmd.iter().all(|w| w.is_finite()));
     est.velocity.z = Real::INFINITY;
-    let out = sim.ctl.update(&Inputs {
-        estimate: est,
-        sticks: Sticks::default(),
-        mode_request: None,
-        dt: 0.001,
-    });
+    let out = support::update(
+        &mut sim.ctl,
+        &Inputs {
+            estimate: est,
+            sticks: Sticks::default(),
+            mode_request: None,
+            dt: 0.001,
+        },
+    );
     assert_eq!(out.telemetry.mode, FlightMode::Manual);
     assert!(out.rotor_speed_cmd.iter().all(|w| w.is_finite()));
     assert!(out.telemetry.position_ref.iter().all(|v| v.is_finite()));
@@ -64,12 +74,15 @@ fn a_non_finite_attitude_repeats_the_last_commands_until_it_recovers() {
     let rotor = sim.last.unwrap().rotor_speed_cmd;
     let mut est = sim.estimate();
     est.euler.y = Real::NAN;
-    let out = sim.ctl.update(&Inputs {
-        estimate: est,
-        sticks: Sticks::default(),
-        mode_request: None,
-        dt: 0.001,
-    });
+    let out = support::update(
+        &mut sim.ctl,
+        &Inputs {
+            estimate: est,
+            sticks: Sticks::default(),
+            mode_request: None,
+            dt: 0.001,
+        },
+    );
     assert_eq!(out.rotor_speed_cmd, rotor);
     sim.run(1.0, |s, out| {
         assert!(out.rotor_speed_cmd.iter().all(|w| w.is_finite()));
@@ -132,7 +145,7 @@ proptest! {
         let _ = ctl.set_mission(&mission);
         ctl.arm();
         for (pos, vel, euler, rate, flags, (r, p, y, t), req, dt) in steps {
-            let out = ctl.update(&Inputs {
+            let out = support::update(&mut ctl, &Inputs {
                 estimate: Estimate {
                     position: pos,
                     velocity: vel,

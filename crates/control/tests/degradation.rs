@@ -6,7 +6,7 @@
 mod support;
 
 use supertwist_control::{
-    manager::RETURN_HOLD_S, telemetry::ModeReason, FlightMode, MissionItem, Real, Vec3, YawSetting,
+    manager::RETURN_HOLD_S, FlightMode, MissionItem, ModeReason, Real, Vec3, YawSetting,
 };
 use support::Sim;
 
@@ -27,7 +27,7 @@ fn gps_fixed_degrades_to_altitude_on_fix_loss_and_returns() {
         );
     }
     assert_eq!(
-        tm.events.mode_changed,
+        out.events.mode_changed,
         Some((
             FlightMode::GpsFixed,
             FlightMode::Altitude,
@@ -49,7 +49,7 @@ fn gps_fixed_degrades_to_altitude_on_fix_loss_and_returns() {
     let mut back_after = None;
     let t0 = sim.t;
     sim.run_until(3.0, |s, out| {
-        if let Some(ch) = out.telemetry.events.mode_changed {
+        if let Some(ch) = out.events.mode_changed {
             assert_eq!(
                 ch,
                 (
@@ -75,7 +75,7 @@ fn a_flickering_fix_does_not_make_the_mode_flap() {
     for k in 0..4000 {
         // 0.3 s of fix, 0.1 s without, repeatedly.
         sim.position_valid = (k % 400) < 300;
-        if sim.step(None).telemetry.events.mode_changed.is_some() {
+        if sim.step(None).events.mode_changed.is_some() {
             changes += 1;
         }
     }
@@ -91,7 +91,7 @@ fn altitude_loss_degrades_to_manual() {
     sim.altitude_valid = false;
     let out = sim.step(None);
     assert_eq!(
-        out.telemetry.events.mode_changed,
+        out.events.mode_changed,
         Some((
             FlightMode::Altitude,
             FlightMode::Manual,
@@ -125,7 +125,7 @@ fn autonomous_keeps_its_mission_through_a_gps_outage() {
     let mut reached = Vec::new();
     // Fly until item 0 is reached and a few seconds into the next leg.
     sim.run_until(30.0, |_, out| {
-        if let Some(i) = out.telemetry.events.waypoint_reached {
+        if let Some(i) = out.events.waypoint_reached {
             reached.push(i);
         }
         !reached.is_empty()
@@ -140,10 +140,10 @@ fn autonomous_keeps_its_mission_through_a_gps_outage() {
     sim.position_valid = true;
     let mut complete = false;
     sim.run_until(60.0, |_, out| {
-        if let Some(i) = out.telemetry.events.waypoint_reached {
+        if let Some(i) = out.events.waypoint_reached {
             reached.push(i);
         }
-        complete = out.telemetry.events.mission_complete;
+        complete = out.events.mission_complete;
         complete
     });
     assert_eq!(reached, vec![0, 1, 2], "resumed at item 1");

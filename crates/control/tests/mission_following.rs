@@ -47,13 +47,13 @@ fn takes_off_flies_the_waypoints_lands_and_reports_each_step() {
     let mut log: Vec<(Real, Real, u16, Real)> = Vec::new();
     let ok = sim.run_until(120.0, |s, out| {
         let tm = &out.telemetry;
-        if let Some(i) = tm.events.waypoint_reached {
+        if let Some(i) = out.events.waypoint_reached {
             reached.push((i, s.t));
         }
-        if tm.events.mission_complete {
+        if out.events.mission_complete {
             completed_at = Some(s.t);
         }
-        if tm.events.disarmed {
+        if out.events.disarmed {
             disarmed_at = Some(s.t);
             return true;
         }

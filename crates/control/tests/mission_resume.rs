@@ -41,7 +41,7 @@ fn forest_fire_sequence_resumes_the_mission_smoothly() {
         (45.0, FlightMode::Autonomous),
     ];
     let mut next = 0;
-    let mut prev: Option<supertwist_control::Output> = None;
+    let mut prev: Option<support::Output> = None;
     let mut max_du: [Real; 4] = [0.0; 4];
     let mut max_dacc: Real = 0.0;
     let mut z_dev: Real = 0.0;
@@ -74,13 +74,13 @@ fn forest_fire_sequence_resumes_the_mission_smoothly() {
         };
         let out = sim.step(req);
         let tm = out.telemetry;
-        if let Some(ch) = tm.events.mode_changed {
+        if let Some(ch) = out.events.mode_changed {
             switches.push((t, ch.0, ch.1));
         }
         if req == Some(FlightMode::GpsFixed) && index_at_exit.is_none() {
             index_at_exit = Some(prev.unwrap().telemetry.mission_index);
         }
-        if let Some(i) = tm.events.waypoint_reached {
+        if let Some(i) = out.events.waypoint_reached {
             reached.push((i, t));
         }
         if (30.0..50.0).contains(&t) {
@@ -99,7 +99,7 @@ fn forest_fire_sequence_resumes_the_mission_smoothly() {
             }
         }
         prev = Some(out);
-        if tm.events.disarmed {
+        if out.events.disarmed {
             disarmed = true;
             break;
         }

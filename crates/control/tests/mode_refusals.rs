@@ -4,10 +4,8 @@
 
 mod support;
 
-use supertwist_control::{
-    telemetry::ModeReason, FlightMode, MissionItem, Output, Vec3, YawSetting,
-};
-use support::Sim;
+use supertwist_control::{FlightMode, MissionItem, ModeReason, Vec3, YawSetting};
+use support::{Output, Sim};
 
 fn request(sim: &mut Sim, m: FlightMode) -> Output {
     sim.step(Some(m))
@@ -24,18 +22,18 @@ fn gps_fixed_and_autonomous_are_refused_without_a_position_fix() {
     for m in [FlightMode::GpsFixed, FlightMode::Autonomous] {
         let out = request(&mut sim, m);
         let tm = out.telemetry;
-        assert_eq!(tm.events.refused, Some((m, ModeReason::NoPositionFix)));
+        assert_eq!(out.events.refused, Some((m, ModeReason::NoPositionFix)));
         assert_eq!(ModeReason::NoPositionFix.text(), "requires a position fix");
         assert_eq!(tm.mode, FlightMode::Altitude);
         assert_eq!(tm.intended_mode, FlightMode::Altitude);
-        assert_eq!(tm.events.mode_changed, None);
+        assert_eq!(out.events.mode_changed, None);
     }
     // Once the fix is there, the same request is taken.
     sim.position_valid = true;
     let out = request(&mut sim, FlightMode::GpsFixed);
-    assert_eq!(out.telemetry.events.refused, None);
+    assert_eq!(out.events.refused, None);
     assert_eq!(
-        out.telemetry.events.mode_changed,
+        out.events.mode_changed,
         Some((
             FlightMode::Altitude,
             FlightMode::GpsFixed,
@@ -52,7 +50,7 @@ fn altitude_and_above_are_refused_without_an_altitude_estimate() {
     for m in [FlightMode::Altitude, FlightMode::GpsFixed] {
         let out = request(&mut sim, m);
         assert_eq!(
-            out.telemetry.events.refused,
+            out.events.refused,
             Some((m, ModeReason::NoAltitudeEstimate))
         );
         assert_eq!(out.telemetry.mode, FlightMode::Manual);
@@ -69,7 +67,7 @@ fn autonomous_is_refused_without_a_mission() {
     sim.step(None);
     let out = request(&mut sim, FlightMode::Autonomous);
     assert_eq!(
-        out.telemetry.events.refused,
+        out.events.refused,
         Some((FlightMode::Autonomous, ModeReason::NoMission))
     );
     assert_eq!(ModeReason::NoMission.text(), "requires a mission");
@@ -79,7 +77,7 @@ fn autonomous_is_refused_without_a_mission() {
         .unwrap();
     let out = request(&mut sim, FlightMode::Autonomous);
     assert_eq!(out.telemetry.mode, FlightMode::Autonomous);
-    assert_eq!(out.telemetry.events.refused, None);
+    assert_eq!(out.events.refused, None);
 }
 
 #[test]
@@ -94,13 +92,13 @@ fn manual_is_never_refused_and_a_refusal_keeps_the_intent() {
     // Refused request: the intent is still GPS fixed.
     let out = request(&mut sim, FlightMode::Altitude);
     assert_eq!(
-        out.telemetry.events.refused,
+        out.events.refused,
         Some((FlightMode::Altitude, ModeReason::NoAltitudeEstimate))
     );
     assert_eq!(out.telemetry.intended_mode, FlightMode::GpsFixed);
     // Manual is always available; requesting it makes it the intent.
     let out = request(&mut sim, FlightMode::Manual);
-    assert_eq!(out.telemetry.events.refused, None);
+    assert_eq!(out.events.refused, None);
     assert_eq!(out.telemetry.intended_mode, FlightMode::Manual);
     assert_eq!(out.telemetry.mode_reason, ModeReason::Requested);
 }
@@ -118,9 +116,9 @@ fn refusals_work_on_the_ground_and_disarmed() {
         dt: 0.001,
     });
     assert_eq!(
-        out.telemetry.events.refused,
+        out.events.refused,
         Some((FlightMode::GpsFixed, ModeReason::NoPositionFix))
     );
     assert_eq!(out.rotor_speed_cmd, [0.0; 4]);
-    assert!(!out.telemetry.armed);
+    assert!(!ctl.telemetry().armed);
 }

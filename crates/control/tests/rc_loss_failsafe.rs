@@ -6,8 +6,7 @@
 mod support;
 
 use supertwist_control::{
-    manager::RC_LOSS_TIMEOUT_S, modes::altitude::RC_LOSS_HOLD_S, telemetry::ModeReason, FlightMode,
-    Real, Vec3,
+    manager::RC_LOSS_TIMEOUT_S, modes::altitude::RC_LOSS_HOLD_S, FlightMode, ModeReason, Real, Vec3,
 };
 use support::Sim;
 
@@ -19,7 +18,7 @@ fn rc_loss_with_a_fix_holds_position_and_returns_with_the_link() {
     let t0 = sim.t;
     let mut switched_after = None;
     sim.run_until(2.0, |s, out| {
-        if let Some(ch) = out.telemetry.events.mode_changed {
+        if let Some(ch) = out.events.mode_changed {
             assert_eq!(
                 ch,
                 (FlightMode::Manual, FlightMode::GpsFixed, ModeReason::RcLost)
@@ -42,7 +41,7 @@ fn rc_loss_with_a_fix_holds_position_and_returns_with_the_link() {
     sim.sticks.valid = true;
     let out = sim.step(None);
     assert_eq!(
-        out.telemetry.events.mode_changed,
+        out.events.mode_changed,
         Some((
             FlightMode::GpsFixed,
             FlightMode::Manual,
@@ -72,7 +71,7 @@ fn rc_loss_without_a_fix_holds_altitude_then_lands_and_disarms() {
     let mut disarmed_at = None;
     sim.run_until(30.0, |s, out| {
         vz_min = vz_min.min(s.plant.vel.z);
-        if out.telemetry.events.disarmed {
+        if out.events.disarmed {
             disarmed_at = Some(s.t);
             return true;
         }
@@ -92,7 +91,7 @@ fn a_short_rc_glitch_changes_nothing() {
     sim.sticks.valid = false;
     sim.run(RC_LOSS_TIMEOUT_S * 0.8, |_, out| {
         assert_eq!(out.telemetry.mode, FlightMode::Altitude);
-        assert_eq!(out.telemetry.events.mode_changed, None);
+        assert_eq!(out.events.mode_changed, None);
     });
     sim.sticks.valid = true;
     sim.run(1.0, |_, out| {

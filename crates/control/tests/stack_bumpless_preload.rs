@@ -76,7 +76,7 @@ fn switch(
     for k in 0..1500 {
         let prev = *stack.last();
         let sp = before(&plant, &stack, &cfg);
-        let out = stack.update(&cfg, &plant.estimate(), &sp, DT);
+        let out = *stack.update(&cfg, &plant.estimate(), &sp, DT);
         plant.step(&out.rotor_speed_cmd, DT, 5);
         if k > 1000 {
             let j = jump(&out, &prev);
@@ -90,7 +90,7 @@ fn switch(
     if preload {
         stack.preload_for_continuity(&cfg, &plant.estimate(), &sp);
     }
-    let out = stack.update(&cfg, &plant.estimate(), &sp, DT);
+    let out = *stack.update(&cfg, &plant.estimate(), &sp, DT);
     if preload {
         // The position law reproduces the previous attitude references.
         if let HorizontalSetpoint::Position { .. } = sp.horizontal {
@@ -107,7 +107,7 @@ fn switch(
     plant.step(&out.rotor_speed_cmd, DT, 5);
     let mut last = out;
     for _ in 0..200 {
-        let o = stack.update(&cfg, &plant.estimate(), &sp, DT);
+        let o = *stack.update(&cfg, &plant.estimate(), &sp, DT);
         plant.step(&o.rotor_speed_cmd, DT, 5);
         let j = jump(&o, &last);
         for i in 0..4 {
@@ -232,7 +232,7 @@ fn identical_inputs_reproduce_the_previous_command_exactly() {
         plant.step(&out.rotor_speed_cmd, DT, 5);
     }
     let est = plant.estimate();
-    let prev = stack.update(&cfg, &est, &stick(0.2, -0.1, alt_hold(6.0), 0.3), DT);
+    let prev = *stack.update(&cfg, &est, &stick(0.2, -0.1, alt_hold(6.0), 0.3), DT);
     let sp = capture(&plant, 0.3);
     stack.preload_for_continuity(&cfg, &est, &sp);
     let out = stack.update(&cfg, &est, &sp, DT);

@@ -47,8 +47,7 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use serde::{Serialize, Serializer};
 use supertwist_control::{
-    telemetry::{Events, ModeReason, Telemetry},
-    Controller, Estimate, FlightMode, Inputs, Output, Sticks, Vec3,
+    Command, Controller, Estimate, Event, Events, FlightMode, Inputs, Sticks, Telemetry,
 };
 use supertwist_model::{Plant, State, StepReport, Wind};
 
@@ -362,9 +361,8 @@ fn check_state(
     None
 }
 
-fn fill_row(row: &mut LogRow, t: f64, plant: &Plant, out: &Output, wind: &Vector3<f64>) {
+fn fill_row(row: &mut LogRow, t: f64, plant: &Plant, tel: &Telemetry, wind: &Vector3<f64>) {
     let s = plant.state();
-    let tel = &out.telemetry;
     row.t = t;
     row.mode = tel.mode;
     row.pos = [s.position.x, s.position.y, s.position.z];
@@ -442,33 +440,6 @@ pub fn run_with_sensors(
     result
 }
 
-/// Zero rotor commands and telemetry, replaced by the controller's first update before anyone
-/// sees it.
-fn placeholder_output(mode: FlightMode) -> Output {
-    let zero = Vec3::zeros();
-    Output {
-        rotor_speed_cmd: [0.0; 4],
-        telemetry: Telemetry {
-            mode,
-            intended_mode: mode,
-            mode_reason: ModeReason::Initial,
-            armed: false,
-            position_ref: zero,
-            velocity_ref: zero,
-            acceleration_ref: zero,
-            euler_ref: zero,
-            sigma: [0.0; 6],
-            sta_integral: [0.0; 6],
-            u_cmd: [0.0; 4],
-            u_mixed: [0.0; 4],
-            saturated: false,
-            mission_index: 0,
-            mission_complete: false,
-            events: Events::default(),
-        },
-    }
-}
-
 /// Where a [`Simulation`]'s estimate comes from.
 enum Sensors<'a> {
     /// Perfect sensors, owned.
@@ -517,7 +488,10 @@ pub struct Simulation<'a> {
     script: StickScript<'a>,
     metrics: MetricsAccumulator,
     estimate: Estimate,
-    out: Output,
+    /// The controller's last command (zero before its first update).
+    cmd: Command,
+    /// The controller's telemetry after its last update.
+    telemetry: Telemetry,
     updated: bool,
     row: LogRow,
     wind: Vector3<f64>,
@@ -614,7 +588,11 @@ impl<'a> Simulation<'a> {
             metrics,
             estimate: Estimate::default(),
             // Replaced by the update of step 0 below (0 is a multiple of `every`).
-            out: placeholder_output(sim.initial_mode.flight_mode()),
+            cmd: Command {
+                rotor_speed_cmd: [0.0; 4],
+                events: Events::default(),
+            },
+            telemetry: Telemetry::initial(sim.initial_mode.flight_mode()),
             updated: false,
             row: LogRow::ZERO,
             wind: Vector3::zeros(),
@@ -670,13 +648,19 @@ impl<'a> Simulation<'a> {
         &mut self.controller
     }
 
-    /// The latest controller output (of the update at or before the current step).
-    pub fn last_output(&self) -> &Output {
-        &self.out
+    /// The latest controller command: rotor speeds and events (of the update at or before the
+    /// current step).
+    pub fn last_command(&self) -> &Command {
+        &self.cmd
+    }
+
+    /// The controller's telemetry after its latest update.
+    pub fn telemetry(&self) -> &Telemetry {
+        &self.telemetry
     }
 
     /// True if the controller updated at the current step, so that the events of
-    /// [`Simulation::last_output`] are new (they belong to that update only).
+    /// [`Simulation::last_command`] are new (they belong to that update only).
     pub fn controller_updated(&self) -> bool {
         self.updated
     }
@@ -770,8 +754,8 @@ impl<'a> Simulation<'a> {
         if self.is_finished() {
             return Some(self.status());
         }
-        let cmd = self.out.rotor_speed_cmd;
-        let (mode, pos_ref) = (self.out.telemetry.mode, self.row.pos_ref);
+        let cmd = self.cmd.rotor_speed_cmd;
+        let (mode, pos_ref) = (self.telemetry.mode, self.row.pos_ref);
         let report = self.plant.step(&cmd, self.dt);
         self.wind = report.wind;
         self.k += 1;
@@ -799,7 +783,7 @@ impl<'a> Simulation<'a> {
             self.update_controller(k, t);
             self.updated = true;
         }
-        fill_row(&mut self.row, t, &self.plant, &self.out, &self.wind);
+        fill_row(&mut self.row, t, &self.plant, &self.telemetry, &self.wind);
         self.metrics.observe(&self.row);
     }
 
@@ -832,81 +816,52 @@ impl<'a> Simulation<'a> {
             Some(s) => s,
             None => self.script.at(t),
         };
-        let o = self.controller.update(&Inputs {
+        let cmd = self.controller.update(&Inputs {
             estimate: self.estimate,
             sticks,
             mode_request: request.map(|r| r.0),
             dt: self.dt_ctrl,
         });
-        let tel = &o.telemetry;
-        let ev = &tel.events;
-        if let Some((from, to, reason)) = ev.mode_changed {
-            // Filled in from the metrics at the end of the run.
-            let u_jump = [0.0; 4];
-            push(
-                &mut result.switches,
-                SwitchRecord {
-                    t_s: t,
-                    from,
-                    to,
-                    reason: reason.text().to_string(),
-                    u_jump,
-                },
-                &mut result.records_dropped,
-            );
+        self.controller.fill_telemetry(&mut self.telemetry);
+        let tel = &self.telemetry;
+        for event in cmd.events.iter() {
+            if let Event::ModeChanged { from, to, reason } = event {
+                // Filled in from the metrics at the end of the run.
+                let u_jump = [0.0; 4];
+                push(
+                    &mut result.switches,
+                    SwitchRecord {
+                        t_s: t,
+                        from,
+                        to,
+                        reason: reason.text().to_string(),
+                        u_jump,
+                    },
+                    &mut result.records_dropped,
+                );
+            } else {
+                push(
+                    &mut result.events,
+                    EventRecord {
+                        t_s: t,
+                        text: event.to_string(),
+                    },
+                    &mut result.records_dropped,
+                );
+            }
         }
-        if let Some((mode, reason)) = ev.refused {
-            push(
-                &mut result.events,
-                EventRecord {
-                    t_s: t,
-                    text: format!("request for {} refused: {}", mode.name(), reason.text()),
-                },
-                &mut result.records_dropped,
-            );
-        }
-        if let Some(i) = ev.waypoint_reached {
-            push(
-                &mut result.events,
-                EventRecord {
-                    t_s: t,
-                    text: format!("mission item {i} reached"),
-                },
-                &mut result.records_dropped,
-            );
-        }
-        if ev.mission_complete {
-            push(
-                &mut result.events,
-                EventRecord {
-                    t_s: t,
-                    text: "mission complete".into(),
-                },
-                &mut result.records_dropped,
-            );
-        }
-        if ev.disarmed {
-            push(
-                &mut result.events,
-                EventRecord {
-                    t_s: t,
-                    text: "landed and disarmed".into(),
-                },
-                &mut result.records_dropped,
-            );
-        }
-        let finite = o.rotor_speed_cmd.iter().all(|w| w.is_finite())
+        let finite = cmd.rotor_speed_cmd.iter().all(|w| w.is_finite())
             && tel.u_cmd.iter().all(|u| u.is_finite());
         if !finite {
             self.failed = Some(RunStatus::Diverged {
                 t_s: t,
                 cause: format!(
                     "controller output is not finite (rotor commands {:?}, U {:?})",
-                    o.rotor_speed_cmd, tel.u_cmd
+                    cmd.rotor_speed_cmd, tel.u_cmd
                 ),
             });
         }
-        self.out = o;
+        self.cmd = cmd;
     }
 
     /// The run's result: status (completed if it has not failed, also when called before the

@@ -60,8 +60,8 @@ use mavlink::{
     MavHeader, Message, MessageData,
 };
 use supertwist_control::{
-    telemetry::{Events, ModeReason},
-    ControllerConfig, FlightMode, ItemKind, MissionItem, Real, Sticks, MAX_MISSION_ITEMS,
+    ControllerConfig, Events, FlightMode, ItemKind, MissionItem, ModeReason, Real, Sticks,
+    MAX_MISSION_ITEMS,
 };
 
 use crate::{

@@ -44,8 +44,7 @@ use std::{
 
 use anyhow::{bail, Context, Result};
 use supertwist_control::{
-    telemetry::{Events, ModeReason},
-    FlightMode, ItemKind, MissionItem, Sticks, Vec3, YawSetting,
+    Events, FlightMode, ItemKind, MissionItem, ModeReason, Sticks, Vec3, YawSetting,
 };
 use supertwist_sim::{
     scenario::MAX_STEPS, LogRow, LogSink, RunResult, RunStatus, Scenario, Simulation,
@@ -381,10 +380,10 @@ impl Vehicle {
                 self.rc_lost = false;
                 None
             }
-            Action::SetParam { config, .. } => {
-                sim.controller_mut().set_config(*config);
-                None
-            }
+            Action::SetParam { config, .. } => match sim.controller_mut().set_config(*config) {
+                Ok(()) => None,
+                Err(e) => Some(ActionResult::Failed(e.to_string())),
+            },
         }
     }
 
@@ -422,7 +421,7 @@ impl Vehicle {
     /// What the link reports of the simulation now.
     pub fn snapshot(&mut self, sim: &Simulation) -> VehicleSnapshot {
         let row: &LogRow = sim.row();
-        let tel = &sim.last_output().telemetry;
+        let tel = sim.telemetry();
         let est = sim.estimate();
         let (index, complete) = match self.flying {
             Flying::Uploaded { offset } => (
@@ -560,7 +559,7 @@ pub fn run_link(scenario: &Scenario, args: &LinkArgs) -> Result<LinkOutcome> {
     // The first controller update ran when the simulation was built.
     link.note_events(
         sim.time(),
-        &vehicle.events_for_link(&sim.last_output().telemetry.events),
+        &vehicle.events_for_link(&sim.last_command().events),
     );
     loop {
         let now = sim.time();
@@ -579,7 +578,7 @@ pub fn run_link(scenario: &Scenario, args: &LinkArgs) -> Result<LinkOutcome> {
             if sim.controller_updated() {
                 link.note_events(
                     sim.time(),
-                    &vehicle.events_for_link(&sim.last_output().telemetry.events),
+                    &vehicle.events_for_link(&sim.last_command().events),
                 );
             }
             if end.is_some() {

@@ -44,7 +44,18 @@ pub fn surface(p: &NominalParams, k: Real, est: &Estimate, z_ref: &AxisRef) -> S
 /// control `v5` (m/s²). The saturation flag is `High` also when the tilt guard was active (the
 /// law could not give the vertical acceleration asked for).
 pub fn thrust(p: &NominalParams, limits: &Limits, est: &Estimate, v5: Real) -> ThrustCommand {
-    let raw = super::tilt_cos(est);
+    thrust_at_tilt(p, limits, super::tilt_cos(est), v5)
+}
+
+/// [`thrust`] with cos φ cos θ of the estimate (`tilt_cos`) already computed.
+#[inline]
+pub fn thrust_at_tilt(
+    p: &NominalParams,
+    limits: &Limits,
+    tilt_cos: Real,
+    v5: Real,
+) -> ThrustCommand {
+    let raw = tilt_cos;
     let c = super::guard_tilt_cos(raw, limits);
     let mut cmd = bound_thrust(p.mass * v5 / c, p.max_thrust());
     if cmd.saturation == Saturation::None && c > raw && v5 > 0.0 {

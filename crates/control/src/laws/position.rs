@@ -57,11 +57,11 @@
 use crate::{
     estimate::Estimate,
     laws::{clamp, drag_accel, Surface},
-    math,
+    math::{self, Trig},
     params::{Limits, NominalParams},
     setpoint::AxisRef,
     sta::Saturation,
-    Real,
+    Real, Vec3,
 };
 
 /// U1 below this fraction of the nominal weight m g is raised to it in U_xd = m V1 / U1, so that
@@ -109,10 +109,8 @@ pub fn surfaces(
 /// Eq. (28): the pseudo-controls (U_x, U_y) of attitude (φ, θ, ψ), rad.
 #[inline]
 pub fn forward(roll: Real, pitch: Real, yaw: Real) -> (Real, Real) {
-    let (sf, cf) = (math::sin(roll), math::cos(roll));
-    let st = math::sin(pitch);
-    let (sp, cp) = (math::sin(yaw), math::cos(yaw));
-    (sf * sp + cf * st * cp, -sf * cp + cf * st * sp)
+    let axis = Trig::of(&Vec3::new(roll, pitch, yaw)).thrust_axis();
+    (axis.x, axis.y)
 }
 
 /// The exact inverse of eq. (28) at heading `yaw` (module docs): (φ_d, θ_d), rad, with
@@ -120,7 +118,12 @@ pub fn forward(roll: Real, pitch: Real, yaw: Real) -> (Real, Real) {
 /// inputs (asin arguments clamped).
 #[inline]
 pub fn invert(uxd: Real, uyd: Real, yaw: Real) -> (Real, Real) {
-    let (sp, cp) = (math::sin(yaw), math::cos(yaw));
+    invert_at(uxd, uyd, math::sin(yaw), math::cos(yaw))
+}
+
+/// [`invert`] with the heading's sine `sp` and cosine `cp` already computed.
+#[inline]
+pub fn invert_at(uxd: Real, uyd: Real, sp: Real, cp: Real) -> (Real, Real) {
     let s_roll = clamp(uxd * sp - uyd * cp, -1.0, 1.0);
     let roll = math::asin_clamped(s_roll);
     // cos φ_d = √(1 − sin² φ_d) for φ_d ∈ [−π/2, π/2] (cheaper than cos(asin(·))).
@@ -174,6 +177,46 @@ pub fn desired_attitude(
     u1: Real,
     yaw: Real,
 ) -> TiltCommand {
+    desired_attitude_at(
+        p,
+        &TiltLimit::of(limits),
+        v,
+        u1,
+        math::sin(yaw),
+        math::cos(yaw),
+    )
+}
+
+/// The tilt limit of [`tilt_limit`] with its sine, computed once per configuration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TiltLimit {
+    /// The tilt limit applied, rad.
+    pub limit: Real,
+    /// Its sine: the largest norm of (U_xd, U_yd).
+    pub sin_limit: Real,
+}
+
+impl TiltLimit {
+    /// The tilt limit of `limits` ([`tilt_limit`]) and its sine.
+    pub fn of(limits: &Limits) -> Self {
+        let limit = tilt_limit(limits);
+        Self {
+            limit,
+            sin_limit: math::sin(limit),
+        }
+    }
+}
+
+/// [`desired_attitude`] with the tilt limit and the heading's sine `sp` and cosine `cp` already
+/// computed.
+pub fn desired_attitude_at(
+    p: &NominalParams,
+    tilt: &TiltLimit,
+    v: [Real; 2],
+    u1: Real,
+    sp: Real,
+    cp: Real,
+) -> TiltCommand {
     let u1_eff = effective_thrust(p, u1);
     let floored = u1.is_nan() || u1 < u1_eff;
     let mut ux = p.mass * v[0] / u1_eff;
@@ -182,8 +225,7 @@ pub fn desired_attitude(
         ux = 0.0;
         uy = 0.0;
     }
-    let limit = tilt_limit(limits);
-    let s_max = math::sin(limit);
+    let (limit, s_max) = (tilt.limit, tilt.sin_limit);
     let norm = math::sqrt(ux * ux + uy * uy);
     let scaled = norm > s_max;
     if scaled {
@@ -191,7 +233,7 @@ pub fn desired_attitude(
         ux *= f;
         uy *= f;
     }
-    let (roll, pitch) = invert(ux, uy, yaw);
+    let (roll, pitch) = invert_at(ux, uy, sp, cp);
     let flag = |vi: Real| {
         if (scaled || floored) && vi > 0.0 {
             Saturation::High

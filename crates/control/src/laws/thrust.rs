@@ -24,9 +24,21 @@ pub fn manual_thrust(
     est: &Estimate,
     th_r: Real,
 ) -> ThrustCommand {
+    manual_thrust_at_tilt(p, limits, est, super::tilt_cos(est), th_r)
+}
+
+/// [`manual_thrust`] with cos φ cos θ of the estimate (`tilt_cos`) already computed.
+#[inline]
+pub fn manual_thrust_at_tilt(
+    p: &NominalParams,
+    limits: &Limits,
+    est: &Estimate,
+    tilt_cos: Real,
+    th_r: Real,
+) -> ThrustCommand {
     let hover = p.mass * (p.gravity + drag_accel(p.drag_accel_coeff[2], est.velocity.z));
     bound_thrust(
-        (th_r + hover) / guarded_tilt_cos(est, limits),
+        (th_r + hover) / super::guard_tilt_cos(tilt_cos, limits),
         p.max_thrust(),
     )
 }

@@ -1,7 +1,7 @@
 //! Altitude mode (Section III-B): altitude held by the sigmoid STA of eq. (19)–(22); roll, pitch
 //! and yaw from the sticks as in manual mode.
 //!
-//! - Entry: the vertical reference is captured by [`super::capture_position`]: an active
+//! - Entry: the vertical reference is captured by [`super::capture::capture_position`]: an active
 //!   altitude target is kept (ArduPilot), otherwise the measured altitude and climb rate with the
 //!   acceleration of the previous thrust. From there a [`Shaper`] brings the climb rate to the
 //!   stick's command, so the held altitude is where the reference comes to rest (the entry
@@ -13,15 +13,19 @@
 //!   [`Limits::accel_max_mps2`], so the reference is C² (C¹ was required).
 //! - The reference is kept within [`ALTITUDE_LEASH_M`] of the vehicle, so it cannot run away when
 //!   the vehicle cannot follow (on the ground, at full thrust).
-//! - RC-loss failsafe ([`Altitude::set_failsafe_land`]): the sticks are centred, the altitude held
-//!   for [`RC_LOSS_HOLD_S`], then the vehicle descends at [`RC_LOSS_DESCENT_MPS`] until the land
-//!   detector fires ([`Altitude::landed`]).
+//! - RC-loss failsafe ([`RcFailsafe::Land`] in the mode's input): the sticks are centred, the
+//!   altitude held for [`RC_LOSS_HOLD_S`], then the vehicle descends at [`RC_LOSS_DESCENT_MPS`]
+//!   until the land detector fires; the mode then reports [`ModeEvents::landed`] (the controller
+//!   disarms).
 
 use super::{
-    capture_position, capture_yaw, FlightMode, FlightTask, LandDetector, ModeInput, Previous,
-    StickAttitude, YawStick, POSITION_SHAPER_TAU_S,
+    capture::{capture_position, capture_yaw},
+    land::{leash_descent, LandDetector},
+    sticks::{StickAttitude, YawStick},
+    FlightTask, ModeEvents, ModeInput, ModeOutput, Previous, POSITION_SHAPER_TAU_S,
 };
 use crate::{
+    mode::{FlightMode, RcFailsafe},
     params::Limits,
     setpoint::{AxisRef, HorizontalSetpoint, Setpoint, VerticalSetpoint},
     trajectory::{RefState3, Shaper},
@@ -82,8 +86,8 @@ impl Altitude {
         }
     }
 
-    /// Turns the RC-loss hold-then-land failsafe on or off (off resets its timer).
-    pub fn set_failsafe_land(&mut self, on: bool) {
+    /// Turns the RC-loss hold-then-land failsafe on or off (turning it on restarts its timer).
+    fn set_failsafe_land(&mut self, on: bool) {
         if on && !self.failsafe {
             self.failsafe_s = 0.0;
             self.land.reset();
@@ -116,9 +120,12 @@ impl FlightTask for Altitude {
         self.z = Shaper::new(s);
         self.landed = false;
         self.land.reset();
+        // The failsafe state is re-read from the first update's input.
+        self.failsafe = false;
     }
 
-    fn update(&mut self, input: &ModeInput<'_>) -> Setpoint {
+    fn update(&mut self, input: &ModeInput<'_>) -> ModeOutput {
+        self.set_failsafe_land(input.rc_failsafe == RcFailsafe::Land);
         let cfg = input.config;
         let est = input.estimate;
         let (roll, pitch) = self.attitude.update(input.sticks, &cfg.limits, input.dt);
@@ -155,15 +162,21 @@ impl FlightTask for Altitude {
             s.acc.z = s.acc.z.min(0.0);
         }
         if self.failsafe && self.failsafe_s >= RC_LOSS_HOLD_S {
-            super::leash_descent(&mut self.z, est);
+            leash_descent(&mut self.z, est);
             if self.land.update(est, self.z.state.pos.z, None, input.dt) {
                 self.landed = true;
             }
         }
-        Setpoint {
-            horizontal: HorizontalSetpoint::Attitude { roll, pitch },
-            vertical: VerticalSetpoint::Altitude(self.z.state.axis(2)),
-            yaw,
+        ModeOutput {
+            setpoint: Setpoint {
+                horizontal: HorizontalSetpoint::Attitude { roll, pitch },
+                vertical: VerticalSetpoint::Altitude(self.z.state.axis(2)),
+                yaw,
+            },
+            events: ModeEvents {
+                landed: self.landed,
+                ..ModeEvents::default()
+            },
         }
     }
 }

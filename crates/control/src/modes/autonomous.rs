@@ -12,12 +12,12 @@
 //!   [`crate::Limits::takeoff_speed_mps`].
 //! - Land: a horizontal leg to the item's x/y at the current altitude (skipped if already within
 //!   the acceptance radius), then a descent at [`crate::Limits::land_speed_mps`] (a [`Shaper`]
-//!   with the reference kept within [`super::LAND_LEASH_M`] of the vehicle) until the
+//!   with the reference kept within [`super::land::LAND_LEASH_M`] of the vehicle) until the
 //!   [`LandDetector`] fires; the item's z is the ground height. Return-to-launch: the same, to
 //!   home (0, 0) at the current altitude, ground at z = 0.
 //! - An item is reached when its leg has ended and the vehicle is within the acceptance radius
 //!   (3-D distance); then it holds for `hold_s` and moves on. Each reached item is reported in
-//!   [`AutoEvents::reached`], the end of the mission in [`AutoEvents::completed`]. After the last
+//!   [`ModeEvents::reached`], the end of the mission in [`ModeEvents::completed`]. After the last
 //!   item (not a landing) the vehicle holds there.
 //! - Yaw per item, smooth (a rest-to-rest [`Quintic`] fitted to [`AUTO_YAW_RATE_RADS`] and
 //!   [`AUTO_YAW_ACCEL_RADS2`], by the shorter way round), turning while the leg is flown: `Hold`
@@ -25,21 +25,23 @@
 //!   (held on legs shorter than [`FACE_TRAVEL_MIN_M`] horizontally), `Heading(ψ)` turns to ψ.
 //!
 //! Entry and re-entry (the paper's stage 5 resumes the inspection after manual flight): the
-//! reference starts from [`super::capture_position`] (the previous reference if tracked, else the
+//! reference starts from [`super::capture::capture_position`] (the previous reference if tracked, else the
 //! measured state with the previous thrust's acceleration), a C² [`Stop3`] junction brings
 //! it to rest within the acceleration limit, and the current item's leg is re-planned from that
 //! rest point straight to the item's target (PX4 also resumes at the current item from where the
 //! vehicle is). Progress (the item index) is kept across exits; an interrupted hold restarts.
 
 use super::{
-    capture_position, capture_yaw, leash_descent, FlightMode, FlightTask, LandDetector, ModeInput,
-    Previous, POSITION_SHAPER_TAU_S,
+    capture::{capture_position, capture_yaw},
+    land::{leash_descent, LandDetector},
+    FlightTask, ModeEvents, ModeInput, ModeOutput, Previous, POSITION_SHAPER_TAU_S,
 };
 use crate::{
     math,
-    mission::{ItemKind, MissionError, MissionItem, YawSetting, MAX_MISSION_ITEMS},
+    mission::{ItemKind, MissionItem, YawSetting},
+    mode::FlightMode,
     setpoint::{AxisRef, HorizontalSetpoint, Setpoint, VerticalSetpoint},
-    trajectory::{vec_finite, Line, Quintic, RefState3, Shaper, Stop3},
+    trajectory::{Line, Quintic, RefState3, Shaper, Stop3},
     Real, Vec3,
 };
 
@@ -54,96 +56,6 @@ pub const JUNCTION_JERK_MPS3: Real = 4.0;
 /// `FaceTravel` holds the heading on legs shorter than this horizontally, m (documented choice:
 /// the direction of a very short leg is mostly position noise).
 pub const FACE_TRAVEL_MIN_M: Real = 1.0;
-
-/// On-board mission storage: a fixed array, no allocation (see [`MAX_MISSION_ITEMS`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct MissionStore {
-    items: [MissionItem; MAX_MISSION_ITEMS],
-    len: usize,
-}
-
-const EMPTY_ITEM: MissionItem = MissionItem {
-    kind: ItemKind::Waypoint,
-    target: Vec3::new(0.0, 0.0, 0.0),
-    yaw: YawSetting::Hold,
-    acceptance_radius_m: None,
-    hold_s: 0.0,
-    speed_mps: None,
-};
-
-impl Default for MissionStore {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl MissionStore {
-    /// An empty mission.
-    pub const fn new() -> Self {
-        Self {
-            items: [EMPTY_ITEM; MAX_MISSION_ITEMS],
-            len: 0,
-        }
-    }
-
-    /// Checks a mission: at most [`MAX_MISSION_ITEMS`] items; every number finite; an acceptance
-    /// radius and a speed, when given, strictly positive (0 would never be reached); a hold time
-    /// not negative.
-    pub fn validate(items: &[MissionItem]) -> Result<(), MissionError> {
-        if items.len() > MAX_MISSION_ITEMS {
-            return Err(MissionError::TooManyItems { count: items.len() });
-        }
-        for (index, it) in items.iter().enumerate() {
-            let heading_ok = match it.yaw {
-                YawSetting::Heading(h) => h.is_finite(),
-                _ => true,
-            };
-            let radius_ok = it
-                .acceptance_radius_m
-                .is_none_or(|r| r.is_finite() && r > 0.0);
-            let speed_ok = it.speed_mps.is_none_or(|v| v.is_finite() && v > 0.0);
-            let hold_ok = it.hold_s.is_finite() && it.hold_s >= 0.0;
-            if !(vec_finite(&it.target) && heading_ok && radius_ok && speed_ok && hold_ok) {
-                return Err(MissionError::InvalidItem { index });
-            }
-        }
-        Ok(())
-    }
-
-    /// Validates and copies `items`; on error the stored mission is left unchanged.
-    pub fn set(&mut self, items: &[MissionItem]) -> Result<(), MissionError> {
-        Self::validate(items)?;
-        self.items[..items.len()].copy_from_slice(items);
-        self.len = items.len();
-        Ok(())
-    }
-
-    /// The stored items.
-    pub fn items(&self) -> &[MissionItem] {
-        &self.items[..self.len]
-    }
-
-    /// Number of items.
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    /// No items.
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-}
-
-/// What the autonomous mode reports from one update.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct AutoEvents {
-    /// This item index was reached this update.
-    pub reached: Option<u16>,
-    /// The mission completed this update.
-    pub completed: bool,
-    /// A landing item touched down this update (the controller then disarms).
-    pub landed: bool,
-}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Phase {
@@ -181,7 +93,7 @@ pub struct Autonomous {
     yaw_now: AxisRef,
     ref_now: RefState3,
     complete: bool,
-    events: AutoEvents,
+    events: ModeEvents,
 }
 
 impl Default for Autonomous {
@@ -203,7 +115,7 @@ impl Default for Autonomous {
             yaw_now: AxisRef::hold(0.0),
             ref_now: rest,
             complete: false,
-            events: AutoEvents::default(),
+            events: ModeEvents::default(),
         }
     }
 }
@@ -234,7 +146,7 @@ impl Autonomous {
     }
 
     /// Events of the last update.
-    pub fn events(&self) -> AutoEvents {
+    pub fn events(&self) -> ModeEvents {
         self.events
     }
 
@@ -473,14 +385,14 @@ impl FlightTask for Autonomous {
         self.yaw_now = y0;
         self.yaw_q = Quintic::stop(y0, AUTO_YAW_ACCEL_RADS2);
         self.yaw_t = 0.0;
-        self.events = AutoEvents::default();
+        self.events = ModeEvents::default();
         if self.index >= input.mission.len() {
             self.index = input.mission.len().saturating_sub(1);
         }
     }
 
-    fn update(&mut self, input: &ModeInput<'_>) -> Setpoint {
-        self.events = AutoEvents::default();
+    fn update(&mut self, input: &ModeInput<'_>) -> ModeOutput {
+        self.events = ModeEvents::default();
         let dt = input.dt.max(0.0);
         self.t += dt;
         self.yaw_t += dt;
@@ -492,59 +404,19 @@ impl FlightTask for Autonomous {
         let r = self.compute_reference(input);
         self.ref_now = r;
         self.yaw_now = self.yaw_q.sample(self.yaw_t);
-        Setpoint {
-            horizontal: HorizontalSetpoint::Position {
-                x: r.axis(0),
-                y: r.axis(1),
+        ModeOutput {
+            setpoint: Setpoint {
+                horizontal: HorizontalSetpoint::Position {
+                    x: r.axis(0),
+                    y: r.axis(1),
+                },
+                vertical: VerticalSetpoint::Altitude(r.axis(2)),
+                yaw: AxisRef {
+                    pos: math::wrap_pi(self.yaw_now.pos),
+                    ..self.yaw_now
+                },
             },
-            vertical: VerticalSetpoint::Altitude(r.axis(2)),
-            yaw: AxisRef {
-                pos: math::wrap_pi(self.yaw_now.pos),
-                ..self.yaw_now
-            },
+            events: self.events,
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn validation_names_the_bad_item() {
-        let mut items = [MissionItem::waypoint(0.0, 0.0, 5.0, YawSetting::Hold); 3];
-        assert_eq!(MissionStore::validate(&items), Ok(()));
-        items[1].hold_s = -1.0;
-        assert_eq!(
-            MissionStore::validate(&items),
-            Err(MissionError::InvalidItem { index: 1 })
-        );
-        items[1].hold_s = 0.0;
-        items[2].target.x = Real::NAN;
-        assert_eq!(
-            MissionStore::validate(&items),
-            Err(MissionError::InvalidItem { index: 2 })
-        );
-        items[2].target.x = 0.0;
-        items[0].acceptance_radius_m = Some(0.0);
-        assert_eq!(
-            MissionStore::validate(&items),
-            Err(MissionError::InvalidItem { index: 0 })
-        );
-    }
-
-    #[test]
-    fn too_many_items_are_refused_and_the_old_mission_kept() {
-        let mut store = MissionStore::new();
-        let one = [MissionItem::waypoint(1.0, 2.0, 3.0, YawSetting::Hold)];
-        store.set(&one).unwrap();
-        let many = [one[0]; MAX_MISSION_ITEMS + 1];
-        assert_eq!(
-            store.set(&many),
-            Err(MissionError::TooManyItems {
-                count: MAX_MISSION_ITEMS + 1
-            })
-        );
-        assert_eq!(store.items(), &one);
     }
 }

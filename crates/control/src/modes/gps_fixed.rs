@@ -3,7 +3,7 @@
 //!
 //! Capture (robust to entering at speed, e.g. from the autonomous mode at cruise speed, as at
 //! 32 s of the paper's forest-fire mission): the reference starts from the state given by
-//! [`super::capture_position`] (the previous position reference when the vehicle tracks it,
+//! [`super::capture::capture_position`] (the previous position reference when the vehicle tracks it,
 //! otherwise the measured position and velocity with the acceleration of the previous thrust) and
 //! a [`Shaper`] with a zero velocity command brakes it to rest with a continuous acceleration
 //! bounded by [`BRAKE_ACCEL_FACTOR`] × [`crate::Limits::accel_max_mps2`] (PX4 also brakes to a
@@ -12,10 +12,12 @@
 //! about v²/(2 a_brake) for fast ones.
 
 use super::{
-    capture_position, capture_yaw, FlightMode, FlightTask, ModeInput, Previous, YawStick,
-    POSITION_SHAPER_TAU_S,
+    capture::{capture_position, capture_yaw},
+    sticks::YawStick,
+    FlightTask, ModeInput, ModeOutput, Previous, POSITION_SHAPER_TAU_S,
 };
 use crate::{
+    mode::FlightMode,
     setpoint::{HorizontalSetpoint, Setpoint, VerticalSetpoint},
     trajectory::{RefState3, Shaper},
     Vec3,
@@ -78,7 +80,7 @@ impl FlightTask for GpsFixed {
         self.yaw.activate(capture_yaw(input, previous));
     }
 
-    fn update(&mut self, input: &ModeInput<'_>) -> Setpoint {
+    fn update(&mut self, input: &ModeInput<'_>) -> ModeOutput {
         let cfg = input.config;
         let a_max = BRAKE_ACCEL_FACTOR * cfg.limits.accel_max_mps2;
         let xy = self
@@ -88,13 +90,13 @@ impl FlightTask for GpsFixed {
             .z
             .step(Vec3::zeros(), POSITION_SHAPER_TAU_S, a_max, input.dt);
         let yaw = self.yaw.update(input.sticks, &cfg.limits, input.dt);
-        Setpoint {
+        ModeOutput::setpoint(Setpoint {
             horizontal: HorizontalSetpoint::Position {
                 x: xy.axis(0),
                 y: xy.axis(1),
             },
             vertical: VerticalSetpoint::Altitude(z.axis(2)),
             yaw,
-        }
+        })
     }
 }

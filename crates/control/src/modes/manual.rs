@@ -11,8 +11,12 @@
 //! current attitude ([`Manual::th_r_for_u1`]) and slews to the stick's value at
 //! [`THRUST_ENTRY_SLEW_G_PER_S`]·mg per second; once it meets the stick it follows it directly.
 
-use super::{FlightMode, FlightTask, ModeInput, Previous, StickAttitude, YawStick};
+use super::{
+    sticks::{StickAttitude, YawStick},
+    FlightTask, ModeInput, ModeOutput, Previous,
+};
 use crate::{
+    mode::FlightMode,
     params::ControllerConfig,
     setpoint::{HorizontalSetpoint, Setpoint, VerticalSetpoint},
     Estimate, Real,
@@ -81,7 +85,8 @@ impl FlightTask for Manual {
 
     fn activate(&mut self, input: &ModeInput<'_>, previous: Option<&Previous>) {
         self.attitude.activate(input.estimate, previous);
-        self.yaw.activate(super::capture_yaw(input, previous));
+        self.yaw
+            .activate(super::capture::capture_yaw(input, previous));
         self.first = true;
         match previous {
             Some(prev) => {
@@ -95,7 +100,7 @@ impl FlightTask for Manual {
         }
     }
 
-    fn update(&mut self, input: &ModeInput<'_>) -> Setpoint {
+    fn update(&mut self, input: &ModeInput<'_>) -> ModeOutput {
         let cfg = input.config;
         let (roll, pitch) = self.attitude.update(input.sticks, &cfg.limits, input.dt);
         let yaw = self.yaw.update(input.sticks, &cfg.limits, input.dt);
@@ -114,11 +119,11 @@ impl FlightTask for Manual {
         } else {
             self.th_r = target;
         }
-        Setpoint {
+        ModeOutput::setpoint(Setpoint {
             horizontal: HorizontalSetpoint::Attitude { roll, pitch },
             vertical: VerticalSetpoint::Thrust { th_r: self.th_r },
             yaw,
-        }
+        })
     }
 }
 

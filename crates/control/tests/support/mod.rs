@@ -4,9 +4,31 @@
 #![allow(dead_code)]
 
 use supertwist_control::{
-    math, Controller, ControllerConfig, Estimate, FlightMode, Inputs, NominalParams, Output, Real,
-    Sticks, Vec3,
+    math, Controller, ControllerConfig, Estimate, Events, FlightMode, Inputs, NominalParams, Real,
+    Sticks, Telemetry, Vec3,
 };
+
+/// One closed-loop step as the tests see it: the controller's command and events, and its
+/// telemetry pulled right after the update.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Output {
+    /// Rotor-speed commands, rad/s.
+    pub rotor_speed_cmd: [Real; 4],
+    /// Events of the update.
+    pub events: Events,
+    /// Telemetry after the update.
+    pub telemetry: Telemetry,
+}
+
+/// One controller update and the telemetry after it.
+pub fn update(ctl: &mut Controller, inputs: &Inputs) -> Output {
+    let cmd = ctl.update(inputs);
+    Output {
+        rotor_speed_cmd: cmd.rotor_speed_cmd,
+        events: cmd.events,
+        telemetry: ctl.telemetry(),
+    }
+}
 
 /// Control and plant step, s (the paper's 1 ms).
 pub const DT: Real = 0.001;
@@ -126,12 +148,13 @@ impl Sim {
 
     /// One control step then one plant step.
     pub fn step(&mut self, request: Option<FlightMode>) -> Output {
-        let out = self.ctl.update(&Inputs {
+        let inputs = Inputs {
             estimate: self.estimate(),
             sticks: self.sticks,
             mode_request: request,
             dt: DT,
-        });
+        };
+        let out = update(&mut self.ctl, &inputs);
         self.plant.step(&out.rotor_speed_cmd, DT);
         self.t += DT;
         self.last = Some(out);
