@@ -29,6 +29,12 @@ pub fn sin(x: Real) -> Real {
 pub fn cos(x: Real) -> Real {
     L::cos(x)
 }
+/// Sine and cosine of `x` with one argument reduction (`libm::sincos`, whose results are those
+/// of [`sin`] and [`cos`] bit for bit: the same reduction and kernels).
+#[inline]
+pub fn sin_cos(x: Real) -> (Real, Real) {
+    L::sincos(x)
+}
 /// Hyperbolic tangent.
 #[inline]
 pub fn tanh(x: Real) -> Real {
@@ -70,7 +76,14 @@ pub fn sign(x: Real) -> Real {
 #[inline]
 pub fn wrap_pi(a: Real) -> Real {
     let two_pi = 2.0 * PI;
-    let mut w = L::fmod(a + PI, two_pi);
+    let x = a + PI;
+    // fmod(x, 2π) is x itself for |x| < 2π (the usual case: an angle difference): skip the
+    // library call, which is exact and therefore gives the same bits.
+    let mut w = if x > -two_pi && x < two_pi {
+        x
+    } else {
+        L::fmod(x, two_pi)
+    };
     if w < 0.0 {
         w += two_pi;
     }
@@ -111,13 +124,16 @@ impl Trig {
     /// The sines and cosines of `euler` = (φ, θ, ψ), rad.
     #[inline]
     pub fn of(euler: &Vec3) -> Self {
+        let (sf, cf) = sin_cos(euler.x);
+        let (st, ct) = sin_cos(euler.y);
+        let (sp, cp) = sin_cos(euler.z);
         Self {
-            sf: sin(euler.x),
-            cf: cos(euler.x),
-            st: sin(euler.y),
-            ct: cos(euler.y),
-            sp: sin(euler.z),
-            cp: cos(euler.z),
+            sf,
+            cf,
+            st,
+            ct,
+            sp,
+            cp,
         }
     }
 
@@ -145,6 +161,24 @@ mod tests {
             assert!((wrap_pi(a) - 0.3).abs() < 1e-5);
         }
         assert!((wrap_pi(PI + 0.1) - (-PI + 0.1)).abs() < 1e-5);
+    }
+
+    #[test]
+    fn sin_cos_and_wrap_pi_give_the_library_bits() {
+        let two_pi = 2.0 * PI;
+        for i in -4000..4000 {
+            let x = i as Real * 0.00731 + 1e-9 * i as Real;
+            let (s, c) = sin_cos(x);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (sin(x).to_bits(), cos(x).to_bits())
+            );
+            let mut w = L::fmod(x + PI, two_pi);
+            if w < 0.0 {
+                w += two_pi;
+            }
+            assert_eq!(wrap_pi(x).to_bits(), (w - PI).to_bits(), "x = {x}");
+        }
     }
 
     #[test]
