@@ -85,6 +85,8 @@ pub struct Controller {
     fresh: bool,
     /// The manager changed mode; activate (with preload) at the next update that runs the laws.
     pending_activation: bool,
+    /// [`ControlStack::configure`] has run with `config`.
+    configured: bool,
     /// Disarmed by a detected landing at the last update; the stack is reset at the next one.
     just_disarmed: bool,
     manager: ModeManager,
@@ -99,10 +101,15 @@ pub struct Controller {
 impl Controller {
     /// A disarmed controller in `initial_mode`. Requirements are checked from the first update
     /// on (an unavailable initial mode degrades there, with the reason reported).
-    pub fn new(config: ControllerConfig, initial_mode: FlightMode) -> Self {
-        let mut stack = ControlStack::new();
-        stack.configure(&config);
+    ///
+    /// A `const fn`: a flight build places the controller (about 25 KB, mostly the mission
+    /// storage) in a `static` instead of building it on a small stack, e.g.
+    /// `static CTL: Mutex<RefCell<Controller>> = Mutex::new(RefCell::new(Controller::new(
+    /// ControllerConfig::DEFAULT, FlightMode::Manual)));`. The stack is configured at the first
+    /// update (the tilt limit's sine is not a `const`).
+    pub const fn new(config: ControllerConfig, initial_mode: FlightMode) -> Self {
         Self {
+            configured: false,
             armed: false,
             fresh: true,
             pending_activation: false,
@@ -110,9 +117,9 @@ impl Controller {
             manager: ModeManager::new(initial_mode),
             modes: Modes::new(),
             mission: MissionStore::new(),
-            stack,
+            stack: ControlStack::UNCONFIGURED,
             last_setpoint: Setpoint::level(0.0),
-            last_good: Estimate::default(),
+            last_good: Estimate::AT_REST,
             last_rotor: [0.0; 4],
             config,
         }
@@ -131,6 +138,7 @@ impl Controller {
         config.validate()?;
         self.config = config;
         self.stack.configure(&self.config);
+        self.configured = true;
         Ok(())
     }
 
@@ -258,6 +266,10 @@ impl Controller {
     /// One control step: the rotor commands and the events of this update. The telemetry of
     /// the step is read afterwards with [`Self::telemetry`] when it is wanted.
     pub fn update(&mut self, inputs: &Inputs) -> Command {
+        if !self.configured {
+            self.stack.configure(&self.config);
+            self.configured = true;
+        }
         if self.just_disarmed {
             self.just_disarmed = false;
             self.stack.reset();
@@ -403,5 +415,52 @@ impl Controller {
             mission_index,
             mission_complete,
         };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The controller is mostly its mission storage: 256 items inline. A flight controller keeps
+    /// it in a `static`; this bound (a sixth of an STM32F405's 192 KiB) catches a layout change
+    /// that would grow it unnoticed.
+    /// A controller placed in a `static` (built at compile time) behaves as one built at run
+    /// time.
+    #[test]
+    fn a_static_controller_flies_like_one_built_at_run_time() {
+        static BUILT: Controller = Controller::new(ControllerConfig::DEFAULT, FlightMode::Altitude);
+        let mut a = BUILT.clone();
+        let mut b = Controller::new(ControllerConfig::default(), FlightMode::Altitude);
+        a.arm();
+        b.arm();
+        let mut inputs = Inputs {
+            estimate: Estimate {
+                position: Vec3::new(0.0, 0.0, 2.0),
+                ..Estimate::AT_REST
+            },
+            sticks: Sticks::default(),
+            mode_request: None,
+            dt: 0.001,
+        };
+        for k in 0..200 {
+            inputs.estimate.euler.x = 0.01 * libm::sin(k as f64 * 0.05) as Real;
+            let (ca, cb) = (a.update(&inputs), b.update(&inputs));
+            assert_eq!(ca, cb, "step {k}");
+            assert!(ca.rotor_speed_cmd.iter().all(|w| *w > 0.0));
+        }
+        assert_eq!(a.telemetry(), b.telemetry());
+    }
+
+    #[test]
+    fn controller_fits_in_32_kib() {
+        let size = core::mem::size_of::<Controller>();
+        let mission = core::mem::size_of::<MissionStore>();
+        assert!(size <= 32 * 1024, "Controller is {size} B");
+        assert!(
+            size - mission <= 4 * 1024,
+            "Controller without its mission is {} B",
+            size - mission
+        );
     }
 }

@@ -19,17 +19,23 @@ pub struct Estimate {
     pub altitude_valid: bool,
 }
 
+impl Estimate {
+    /// At rest at the home point, level, facing east, with valid position and altitude (the
+    /// [`Default`]).
+    pub const AT_REST: Estimate = Estimate {
+        position: Vec3::new(0.0, 0.0, 0.0),
+        velocity: Vec3::new(0.0, 0.0, 0.0),
+        euler: Vec3::new(0.0, 0.0, 0.0),
+        euler_rate: Vec3::new(0.0, 0.0, 0.0),
+        position_valid: true,
+        altitude_valid: true,
+    };
+}
+
 impl Default for Estimate {
     /// At rest at the home point, level, facing east, with valid position and altitude.
     fn default() -> Self {
-        Self {
-            position: Vec3::zeros(),
-            velocity: Vec3::zeros(),
-            euler: Vec3::zeros(),
-            euler_rate: Vec3::zeros(),
-            position_valid: true,
-            altitude_valid: true,
-        }
+        Self::AT_REST
     }
 }
 

@@ -84,7 +84,7 @@ impl MixerOutput {
 
 impl Mixer {
     /// The mixer of these nominal parameters (b, d, c, ω_min, ω_max).
-    pub fn new(p: &NominalParams) -> Self {
+    pub const fn new(p: &NominalParams) -> Self {
         let w_min = p.omega_min.max(0.0);
         let w_max = p.omega_max.max(w_min);
         let kappa = p.torque_coeff / p.thrust_coeff;

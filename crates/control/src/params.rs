@@ -41,7 +41,14 @@ pub struct NominalParams {
 
 impl Default for NominalParams {
     fn default() -> Self {
-        Self {
+        Self::DEFAULT
+    }
+}
+
+impl NominalParams {
+    /// Table I of the paper, the rotor-speed range and no nominal drag (the [`Default`]).
+    pub const DEFAULT: NominalParams = {
+        NominalParams {
             mass: 1.26,
             arm_length: 0.23,
             ixx: 5.5e-3,
@@ -55,7 +62,7 @@ impl Default for NominalParams {
             omega_max: 880.0,
             drag_accel_coeff: [0.0; 3],
         }
-    }
+    };
 }
 
 impl NominalParams {
@@ -120,7 +127,14 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Self {
+        Self::DEFAULT
+    }
+}
+
+impl Limits {
+    /// The documented defaults of each field (the [`Default`]).
+    pub const DEFAULT: Limits = {
+        Limits {
             tilt_max_rad: 35.0 * crate::math::PI / 180.0,
             yaw_rate_max_rads: 150.0 * crate::math::PI / 180.0,
             climb_rate_max_mps: 3.0,
@@ -133,11 +147,11 @@ impl Default for Limits {
             acceptance_radius_m: 0.3,
             min_tilt_cos: 0.25,
         }
-    }
+    };
 }
 
 /// Everything the controller is configured with.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControllerConfig {
     /// Nominal vehicle parameters.
     pub vehicle: NominalParams,
@@ -166,13 +180,36 @@ impl Default for Gains {
     /// - integral limits: 5 m/s² on x, y, z (half a g of disturbance); 100 rad/s² on φ, θ, ψ (a
     ///   third of the roll authority d·F_max/I_x ≈ 300 rad/s²).
     fn default() -> Self {
-        Self {
+        Self::DEFAULT
+    }
+}
+
+impl Gains {
+    /// The defaults of [`Gains::default`] (whose documentation gives their reasons).
+    pub const DEFAULT: Gains = {
+        Gains {
             lambda: [10.0, 10.0, 5.0, 15.0, 15.0, 5.0],
             alpha: [10.0, 10.0, 1.0, 5.0, 5.0, 1.0],
             k: [2.0, 2.0, 2.0, 15.0, 15.0, 3.0],
             epsilon: [1.0, 1.0, 5.0, 0.0, 0.0, 0.0],
             integral_limit: [5.0, 5.0, 5.0, 100.0, 100.0, 100.0],
         }
+    };
+}
+
+impl ControllerConfig {
+    /// Every part at its default (the [`Default`]); a `const`, so that a flight build can place
+    /// a controller in a `static`.
+    pub const DEFAULT: ControllerConfig = ControllerConfig {
+        vehicle: NominalParams::DEFAULT,
+        gains: Gains::DEFAULT,
+        limits: Limits::DEFAULT,
+    };
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self::DEFAULT
     }
 }
 

@@ -72,7 +72,7 @@ pub struct Setpoint {
 
 impl Setpoint {
     /// Level attitude, zero extra thrust, yaw held at `yaw_rad`.
-    pub fn level(yaw_rad: Real) -> Self {
+    pub const fn level(yaw_rad: Real) -> Self {
         Self {
             horizontal: HorizontalSetpoint::Attitude {
                 roll: 0.0,

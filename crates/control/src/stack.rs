@@ -215,6 +215,26 @@ impl ControlStack {
         }
     }
 
+    /// A stack at rest that [`Self::configure`] has not configured yet: every gain zero, the
+    /// mixer of [`crate::NominalParams::DEFAULT`], no tilt. A `const`, so that a controller can be
+    /// built in a `static`; configure it before its first update.
+    pub const UNCONFIGURED: ControlStack = ControlStack {
+        sta: [SuperTwisting::new(0.0, 0.0, 0.0, Switching::Sign); 6],
+        mixer: Mixer::new(&crate::NominalParams::DEFAULT),
+        tilt: position::TiltLimit {
+            limit: 0.0,
+            sin_limit: 0.0,
+        },
+        ref_rate: RefRate {
+            prev: [0.0; 2],
+            rate: [0.0; 2],
+            valid: false,
+        },
+        last_dt: 0.0,
+        last: StackOutput::ZERO,
+        last_saturation: [Saturation::None; 6],
+    };
+
     /// Zeroes the integrals and filters; the last output becomes [`StackOutput::ZERO`] (no rotor
     /// speeds, so no gyroscopic feed-forward).
     pub fn reset(&mut self) {

@@ -33,13 +33,16 @@ pub struct RefState3 {
 
 impl RefState3 {
     /// At rest at `pos`.
-    pub fn rest(pos: Vec3) -> Self {
+    pub const fn rest(pos: Vec3) -> Self {
         Self {
             pos,
-            vel: Vec3::zeros(),
-            acc: Vec3::zeros(),
+            vel: Vec3::new(0.0, 0.0, 0.0),
+            acc: Vec3::new(0.0, 0.0, 0.0),
         }
     }
+
+    /// At rest at the origin.
+    pub const ORIGIN: RefState3 = RefState3::rest(Vec3::new(0.0, 0.0, 0.0));
 
     /// The 1-D reference of axis `i` (0 = x, 1 = y, 2 = z).
     pub fn axis(&self, i: usize) -> AxisRef {
@@ -76,11 +79,7 @@ impl Quintic {
     /// (the caller must not plan that except for identical states).
     pub fn new(start: AxisRef, end: AxisRef, duration: Real) -> Self {
         if duration.is_nan() || duration <= TINY {
-            return Self {
-                c: [end.pos, 0.0, 0.0, 0.0, 0.0, 0.0],
-                duration: 0.0,
-                end,
-            };
+            return Self::at(end);
         }
         let t = duration;
         let t2 = t * t;
@@ -94,6 +93,16 @@ impl Quintic {
         Self {
             c: [start.pos, start.vel, 0.5 * start.acc, c3, c4, c5],
             duration: t,
+            end,
+        }
+    }
+
+    /// The zero-length quintic that stands at `end` (what [`Quintic::new`] gives for a duration
+    /// ≤ 0).
+    pub const fn at(end: AxisRef) -> Self {
+        Self {
+            c: [end.pos, 0.0, 0.0, 0.0, 0.0, 0.0],
+            duration: 0.0,
             end,
         }
     }
@@ -264,6 +273,18 @@ pub struct Stop3 {
 }
 
 impl Stop3 {
+    /// The (empty) stop of a reference already at rest at the origin (what [`Stop3::new`] gives
+    /// for it).
+    pub const AT_ORIGIN: Stop3 = {
+        let q = Quintic3 {
+            axes: [Quintic::at(AxisRef::hold(0.0)); 3],
+        };
+        Stop3 {
+            unwind: q,
+            brake: q,
+        }
+    };
+
     /// The stop from `start` with braking acceleration `a_max` (m/s²) and unwinding jerk `jerk`
     /// (m/s³).
     pub fn new(start: &RefState3, a_max: Real, jerk: Real) -> Self {
@@ -324,6 +345,18 @@ pub struct Line {
 }
 
 impl Line {
+    /// The zero-length leg standing at `point`.
+    pub const fn at(point: Vec3) -> Self {
+        Self {
+            start: point,
+            dir: Vec3::new(0.0, 0.0, 0.0),
+            length: 0.0,
+            v_c: 0.0,
+            t_ramp: 0.0,
+            t_cruise: 0.0,
+        }
+    }
+
     /// The leg from `start` to `end` with speed at most `v_max` (m/s) and acceleration at most
     /// `a_max` (m/s²). Non-positive limits are treated as tiny positive ones.
     pub fn new(start: Vec3, end: Vec3, v_max: Real, a_max: Real) -> Self {
@@ -332,14 +365,7 @@ impl Line {
         let d = end - start;
         let length = d.norm();
         if length.is_nan() || length <= 1e-6 || !length.is_finite() {
-            return Self {
-                start: end,
-                dir: Vec3::zeros(),
-                length: 0.0,
-                v_c: 0.0,
-                t_ramp: 0.0,
-                t_cruise: 0.0,
-            };
+            return Self::at(end);
         }
         let dir = d / length;
         let v_c = v_max.min(math::sqrt(length * a_max / 1.5));

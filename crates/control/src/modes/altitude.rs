@@ -54,22 +54,22 @@ pub struct Altitude {
 
 impl Default for Altitude {
     fn default() -> Self {
-        Self {
-            attitude: StickAttitude::default(),
-            yaw: YawStick::default(),
-            z: Shaper::new(RefState3::rest(Vec3::zeros())),
-            failsafe: false,
-            failsafe_s: 0.0,
-            land: LandDetector::default(),
-            landed: false,
-        }
+        Self::new()
     }
 }
 
 impl Altitude {
     /// An altitude mode (activate it before use).
-    pub fn new() -> Self {
-        Self::default()
+    pub const fn new() -> Self {
+        Self {
+            attitude: StickAttitude::new(),
+            yaw: YawStick::new(),
+            z: Shaper::new(RefState3::ORIGIN),
+            failsafe: false,
+            failsafe_s: 0.0,
+            land: LandDetector::new(),
+            landed: false,
+        }
     }
 
     /// Climb rate (m/s, up positive) commanded by a throttle stick in 0..1.

@@ -98,32 +98,32 @@ pub struct Autonomous {
 
 impl Default for Autonomous {
     fn default() -> Self {
-        let rest = RefState3::rest(Vec3::zeros());
-        Self {
-            index: 0,
-            phase: Phase::Complete,
-            t: 0.0,
-            stop: Stop3::new(&rest, 1.0, 1.0),
-            leg: Line::new(Vec3::zeros(), Vec3::zeros(), 1.0, 1.0),
-            approach: false,
-            target: Vec3::zeros(),
-            ground_z: 0.0,
-            descent: Shaper::new(rest),
-            land: LandDetector::default(),
-            yaw_q: Quintic::new(AxisRef::hold(0.0), AxisRef::hold(0.0), 0.0),
-            yaw_t: 0.0,
-            yaw_now: AxisRef::hold(0.0),
-            ref_now: rest,
-            complete: false,
-            events: ModeEvents::default(),
-        }
+        Self::new()
     }
 }
 
 impl Autonomous {
     /// An autonomous mode at the start of its mission (activate it before use).
-    pub fn new() -> Self {
-        Self::default()
+    pub const fn new() -> Self {
+        let rest = RefState3::ORIGIN;
+        Self {
+            index: 0,
+            phase: Phase::Complete,
+            t: 0.0,
+            stop: Stop3::AT_ORIGIN,
+            leg: Line::at(rest.pos),
+            approach: false,
+            target: rest.pos,
+            ground_z: 0.0,
+            descent: Shaper::new(rest),
+            land: LandDetector::new(),
+            yaw_q: Quintic::at(AxisRef::hold(0.0)),
+            yaw_t: 0.0,
+            yaw_now: AxisRef::hold(0.0),
+            ref_now: rest,
+            complete: false,
+            events: ModeEvents::NONE,
+        }
     }
 
     /// Restarts the mission from its first item (after a new mission is loaded). If the mode is

@@ -38,18 +38,18 @@ pub struct GpsFixed {
 
 impl Default for GpsFixed {
     fn default() -> Self {
-        Self {
-            xy: Shaper::new(RefState3::rest(Vec3::zeros())),
-            z: Shaper::new(RefState3::rest(Vec3::zeros())),
-            yaw: YawStick::default(),
-        }
+        Self::new()
     }
 }
 
 impl GpsFixed {
     /// A GPS-fixed mode (activate it before use).
-    pub fn new() -> Self {
-        Self::default()
+    pub const fn new() -> Self {
+        Self {
+            xy: Shaper::new(RefState3::ORIGIN),
+            z: Shaper::new(RefState3::ORIGIN),
+            yaw: YawStick::new(),
+        }
     }
 
     /// The current position reference (x, y, z).

@@ -26,6 +26,11 @@ pub const LAND_NEAR_GROUND_M: Real = 1.0;
 pub const LAND_LEASH_M: Real = 0.5;
 
 impl LandDetector {
+    /// A detector with its timer at zero.
+    pub const fn new() -> Self {
+        Self { timer_s: 0.0 }
+    }
+
     /// Restarts the timer.
     pub fn reset(&mut self) {
         self.timer_s = 0.0;

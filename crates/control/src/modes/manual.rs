@@ -39,8 +39,14 @@ pub struct Manual {
 
 impl Manual {
     /// A manual mode (activate it before use).
-    pub fn new() -> Self {
-        Self::default()
+    pub const fn new() -> Self {
+        Self {
+            attitude: StickAttitude::new(),
+            yaw: YawStick::new(),
+            th_r: 0.0,
+            th_blending: false,
+            first: false,
+        }
     }
 
     /// Bounds of Th_r, N: (−mg, 4bω_max² − mg), what the motors can add to or take from hover.

@@ -87,6 +87,15 @@ pub struct ModeEvents {
     pub landed: bool,
 }
 
+impl ModeEvents {
+    /// Nothing happened.
+    pub const NONE: ModeEvents = ModeEvents {
+        reached: None,
+        completed: false,
+        landed: false,
+    };
+}
+
 /// What one mode update gives: the references for the shared stack and the mode's events.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModeOutput {
@@ -102,11 +111,7 @@ impl ModeOutput {
     pub const fn setpoint(setpoint: Setpoint) -> Self {
         Self {
             setpoint,
-            events: ModeEvents {
-                reached: None,
-                completed: false,
-                landed: false,
-            },
+            events: ModeEvents::NONE,
         }
     }
 }
@@ -129,7 +134,7 @@ impl Default for Modes {
 
 impl Modes {
     /// The four tasks, none activated yet.
-    pub fn new() -> Self {
+    pub const fn new() -> Self {
         Self {
             manual: Manual::new(),
             altitude: Altitude::new(),

@@ -36,6 +36,15 @@ pub struct StickAttitude {
 }
 
 impl StickAttitude {
+    /// Level references, not blending.
+    pub const fn new() -> Self {
+        Self {
+            roll: 0.0,
+            pitch: 0.0,
+            blending: false,
+        }
+    }
+
     /// Entry: start from the previous attitude references (or the measured attitude).
     pub fn activate(&mut self, est: &Estimate, previous: Option<&Previous>) {
         let (r, p) = match previous {
@@ -89,13 +98,18 @@ pub struct YawStick {
 
 impl Default for YawStick {
     fn default() -> Self {
-        Self {
-            shaper: Shaper::new(RefState3::rest(Vec3::zeros())),
-        }
+        Self::new()
     }
 }
 
 impl YawStick {
+    /// Heading 0, at rest.
+    pub const fn new() -> Self {
+        Self {
+            shaper: Shaper::new(RefState3::ORIGIN),
+        }
+    }
+
     /// Entry: start from `yaw`.
     pub fn activate(&mut self, yaw: AxisRef) {
         self.shaper = Shaper::new(RefState3 {
