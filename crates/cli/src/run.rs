@@ -146,12 +146,12 @@ pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
     // log.ulg, the same rows.
     let mut ulog_file = out.create("log.ulg")?;
     let ulog_path = out.file("log.ulg");
-    let max_thrust_n = 4.0 * scenario.vehicle.max_rotor_force();
+    let config = scenario.controller_config();
     let mut ulog = UlogSink::new(
         BufWriter::with_capacity(1 << 16, ulog_file.take_file()),
-        &params::values(&scenario.controller_config()),
+        &params::values(&config),
         scenario.home(),
-        max_thrust_n,
+        &config.vehicle,
     )
     .with_context(|| format!("cannot write {}", ulog_path.display()))?;
     let mut both = BothSinks {

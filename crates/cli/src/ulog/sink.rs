@@ -1,0 +1,449 @@
+//! [`UlogSink`]: the engine's [`LogRow`]s as PX4 topics, so that `supertwist run` streams
+//! `log.ulg` beside `log.csv`.
+//!
+//! | topic | from the row |
+//! |---|---|
+//! | `vehicle_local_position` | true position and velocity (NED about home), heading; valid flags set; `ref_lat/lon/alt` = home, `ref_timestamp` 0 (set before the flight) |
+//! | `vehicle_global_position` | true position as latitude/longitude (deg) and altitude (m AMSL) |
+//! | `vehicle_local_position_setpoint` | position reference and heading reference; `vx..vz`, `acceleration` NaN (PX4's "not set": the row has no velocity or acceleration reference) |
+//! | `vehicle_attitude` | true attitude quaternion (NED/FRD) |
+//! | `vehicle_attitude_setpoint` | attitude reference (Euler and `q_d`), `thrust_body` = (0, 0, −U1 / 4F_max); `yaw_sp_move_rate` NaN (not in the row) |
+//! | `vehicle_angular_velocity` | true body rates, FRD, rad/s |
+//! | `vehicle_rates_setpoint` | the rates the attitude STA drives the vehicle to: with z = Θ_r − Θ, σ = ż + k z = (Θ̇_r + k z) − Θ̇ (eqs. 10, 12, 14) vanishes at the Euler rates Θ̇ + σ_{φ,θ,ψ}, written as FRD body rates; `thrust_body` as above |
+//! | `vehicle_torque_setpoint` | U2..U4 in FRD, normalised by the largest torque about each axis: d (F_max − F_min) for roll and pitch, 2κ (F_max − F_min) for yaw |
+//! | `vehicle_thrust_setpoint` | (0, 0, −U1 / 4F_max) |
+//! | `actuator_motors` | the controller's rotor-speed commands (its own mixer on U1..U4) as (ω − ω_min)/(ω_max − ω_min) ∈ [0, 1]; NaN when disarmed, as PX4 |
+//! | `actuator_outputs` | the same commands as PWM, 1000..2000 µs; 900 µs disarmed (PX4's `PWM_MAIN_*` defaults) |
+//! | `esc_status` | actual rotor speeds as rpm, four ESCs online, armed flags |
+//! | `vehicle_status` | mode (`nav_state`), the user's intended mode, arming, failsafe |
+//! | `vehicle_land_detected` | `landed` = `ground_contact` = the plant's ground contact |
+//!
+//! F_max, F_min, d, κ = c/b, ω_min, ω_max are the controller's nominal parameters (what PX4 would
+//! call its actuator effectiveness). The rate setpoint uses σ of the controller (computed from
+//! its estimate) with the true Euler rates of the row: exact with perfect sensors (the default),
+//! and off by the estimate's rate error otherwise.
+//!
+//! `vehicle_status.failsafe` and `nav_state_user_intention` come from the run's mode switches
+//! ([`LogSink::event`]): a switch for "RC lost", "requires a position fix" or "requires an
+//! altitude estimate" is a failsafe and keeps the intention; any other switch clears the
+//! failsafe and makes its target the intention.
+//!
+//! The run's records are also written as logged strings at their time: refusals and failsafes at
+//! [`LogLevel::Warning`], the rest at [`LogLevel::Notice`].
+//!
+//! Each topic is written when its interval (see [`super::topics`]) has elapsed, `vehicle_status`
+//! and `vehicle_land_detected` also when they change, and every topic at the last row (in
+//! [`UlogSink::finish`]), so the log ends where the run ended. Nothing is allocated per row.
+
+use std::io::{self, Write};
+
+use supertwist_control::mixer::Mixer;
+use supertwist_control::telemetry::ModeReason;
+use supertwist_control::{FlightMode, NominalParams};
+use supertwist_sim::{LogRow, LogSink};
+
+use super::topics::{self as t, LogRates, TopicId, ESC_SLOTS, TOPICS};
+use super::writer::{ParamValue, UlogWriter};
+use super::{micros, nav_state, px4, LogLevel, UlogInfo, MAV_TYPE, SYS_AUTOSTART};
+use crate::frames::{self, GeoPoint, LocalFrame};
+
+const N: usize = TOPICS.len();
+
+/// Normalisation constants from the controller's nominal parameters.
+#[derive(Clone, Copy, Debug)]
+struct Scale {
+    /// 4 F_max, N.
+    thrust_n: f64,
+    /// Largest roll, pitch, yaw torque, N m.
+    torque_nm: [f64; 3],
+    /// ω_min, ω_max, rad/s.
+    omega: [f64; 2],
+}
+
+impl Scale {
+    fn of(p: &NominalParams) -> Self {
+        let (w_min, w_max) = (p.omega_min.max(0.0), p.omega_max.max(p.omega_min));
+        let f_min = p.thrust_coeff * w_min * w_min;
+        let f_max = p.thrust_coeff * w_max * w_max;
+        let kappa = p.torque_coeff / p.thrust_coeff;
+        let span = f_max - f_min;
+        Self {
+            thrust_n: 4.0 * f_max,
+            torque_nm: [p.arm_length * span, p.arm_length * span, 2.0 * kappa * span],
+            omega: [w_min, w_max],
+        }
+    }
+}
+
+fn ratio(x: f64, full: f64) -> f64 {
+    if full > 0.0 {
+        x / full
+    } else {
+        f64::NAN
+    }
+}
+
+/// Vehicle state derived from the run's mode switches and rows (see the module docs).
+#[derive(Clone, Copy, Debug, Default)]
+struct Status {
+    failsafe: bool,
+    intention: Option<FlightMode>,
+    mode: Option<FlightMode>,
+    nav_since_us: u64,
+    written: Option<(u8, u8, bool, u8)>,
+    landed_written: Option<bool>,
+}
+
+/// Parses a switch record `mode <from> -> <to> (<reason>)` into (from, to, reason).
+fn parse_switch(text: &str) -> Option<(FlightMode, FlightMode, &str)> {
+    let (from, rest) = text.strip_prefix("mode ")?.split_once(" -> ")?;
+    let (to, reason) = rest.split_once(" (")?;
+    Some((
+        FlightMode::from_name(from)?,
+        FlightMode::from_name(to)?,
+        reason.strip_suffix(')')?,
+    ))
+}
+
+/// The sink (see the module documentation).
+pub struct UlogSink<W: Write> {
+    writer: UlogWriter<W>,
+    local: LocalFrame,
+    home: GeoPoint,
+    mixer: Mixer,
+    scale: Scale,
+    rates: LogRates,
+    next_us: [u64; N],
+    last_us: [Option<u64>; N],
+    last_row: Option<LogRow>,
+    status: Status,
+    esc_counter: u16,
+}
+
+impl<W: Write> UlogSink<W> {
+    /// A sink writing to `w`: parameters [`MAV_TYPE`], [`SYS_AUTOSTART`] then `params` (e.g.
+    /// [`crate::link::params::values`] of the controller configuration), the local frame's
+    /// `home`, and the controller's nominal parameters `vehicle` (its mixer and the
+    /// normalisation of thrust, torque and motor commands). Logs at PX4's default rates; see
+    /// [`Self::with_rates`].
+    pub fn new(
+        w: W,
+        params: &[(&str, f32)],
+        home: GeoPoint,
+        vehicle: &NominalParams,
+    ) -> io::Result<Self> {
+        let local =
+            LocalFrame::new(home).map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
+        let mut all = Vec::with_capacity(params.len() + 2);
+        all.push(("MAV_TYPE", ParamValue::Int(MAV_TYPE)));
+        all.push(("SYS_AUTOSTART", ParamValue::Int(SYS_AUTOSTART)));
+        all.extend(params.iter().map(|(n, v)| (*n, ParamValue::Float(*v))));
+        Ok(Self {
+            writer: UlogWriter::with_info(w, &all, &UlogInfo::default())?,
+            local,
+            home,
+            mixer: Mixer::new(vehicle),
+            scale: Scale::of(vehicle),
+            rates: LogRates::default(),
+            next_us: [0; N],
+            last_us: [None; N],
+            last_row: None,
+            status: Status::default(),
+            esc_counter: 0,
+        })
+    }
+
+    /// The same sink logging at `rates` ([`LogRates::Full`]: every topic at every row).
+    pub fn with_rates(mut self, rates: LogRates) -> Self {
+        self.rates = rates;
+        self
+    }
+
+    /// The writer, for logged strings (refusals, events) and parameter changes.
+    pub fn writer(&mut self) -> &mut UlogWriter<W> {
+        &mut self.writer
+    }
+
+    /// Writes every topic not yet written at the last row's instant, then flushes and returns
+    /// the underlying writer.
+    pub fn finish(mut self) -> io::Result<W> {
+        if let Some(row) = self.last_row {
+            let t_us = micros(row.t);
+            for id in 0..N as TopicId {
+                if self.last_us[id as usize] != Some(t_us) {
+                    self.write_topic(id, &row, t_us)?;
+                }
+            }
+        }
+        self.writer.into_inner()
+    }
+
+    /// Whether topic `id` is due at `t_us` (and books its next time if so).
+    fn due(&mut self, id: TopicId, t_us: u64, changed: bool) -> bool {
+        let i = id as usize;
+        if self.last_us[i] == Some(t_us) {
+            return false;
+        }
+        let iv = match self.rates {
+            LogRates::Full => 0,
+            LogRates::Px4Default => TOPICS[i].interval_us,
+        };
+        if iv == 0 || t_us >= self.next_us[i] {
+            let next = self.next_us[i] + iv;
+            self.next_us[i] = if next > t_us {
+                next
+            } else {
+                t_us - t_us % iv.max(1) + iv
+            };
+            true
+        } else {
+            changed
+        }
+    }
+
+    fn status_key(&self, row: &LogRow) -> (u8, u8, bool, u8) {
+        let intention = self.status.intention.unwrap_or(row.mode);
+        let arming = if row.armed {
+            px4::ARMING_ARMED
+        } else {
+            px4::ARMING_DISARMED
+        };
+        (
+            nav_state(row.mode),
+            nav_state(intention),
+            self.status.failsafe,
+            arming,
+        )
+    }
+
+    fn thrust_fraction(&self, row: &LogRow) -> f64 {
+        ratio(row.u[0], self.scale.thrust_n)
+    }
+
+    /// Motor commands in [0, 1] (NaN when disarmed).
+    fn motor_controls(&self, row: &LogRow) -> [f64; 4] {
+        if !row.armed {
+            return [f64::NAN; 4];
+        }
+        let [w_min, w_max] = self.scale.omega;
+        self.mixer
+            .mix(row.u)
+            .rotor_speed
+            .map(|w| ratio(w - w_min, w_max - w_min))
+    }
+
+    fn write_topic(&mut self, id: TopicId, row: &LogRow, t_us: u64) -> io::Result<()> {
+        self.last_us[id as usize] = Some(t_us);
+        let ts = t_us;
+        let tsec = row.t;
+        let nan3 = [f64::NAN; 3];
+        match id {
+            t::LOCAL_POSITION => {
+                let p = frames::enu_to_ned(row.pos);
+                let v = frames::enu_to_ned(row.vel);
+                let h = self.home;
+                self.writer
+                    .data(id, tsec)
+                    .f32s(&p)
+                    .f32s(&v)
+                    .f32(frames::yaw_enu_to_ned(row.euler[2]))
+                    .f64(h.lat_deg)
+                    .f64(h.lon_deg)
+                    .f32(h.alt_m)
+                    .u64(0)
+                    .bytes(&[1, 1, 1, 1, 1, 1])
+                    .end()
+            }
+            t::LOCAL_POSITION_SETPOINT => {
+                let p = frames::enu_to_ned(row.pos_ref);
+                self.writer
+                    .data(id, tsec)
+                    .f32s(&p)
+                    .f32(frames::yaw_enu_to_ned(row.euler_ref[2]))
+                    .f32s(&nan3)
+                    .f32s(&nan3)
+                    .end()
+            }
+            t::GLOBAL_POSITION => {
+                let g = self.local.to_geodetic(row.pos);
+                self.writer
+                    .data(id, tsec)
+                    .u64(ts)
+                    .f64(g.lat_deg)
+                    .f64(g.lon_deg)
+                    .f32(g.alt_m)
+                    .end()
+            }
+            t::ATTITUDE => {
+                let q = frames::quat_ned_from_euler_enu(row.euler);
+                self.writer.data(id, tsec).u64(ts).f32s(&q).end()
+            }
+            t::ATTITUDE_SETPOINT => {
+                let e = frames::euler_enu_to_ned(row.euler_ref);
+                let q = frames::quat_ned_from_euler_enu(row.euler_ref);
+                let thrust = self.thrust_fraction(row);
+                self.writer
+                    .data(id, tsec)
+                    .f32s(&e)
+                    .f32(f64::NAN)
+                    .f32s(&q)
+                    .f32s(&[0.0, 0.0, -thrust])
+                    .end()
+            }
+            t::ANGULAR_VELOCITY => {
+                let w = frames::body_rates_frd(row.euler, row.euler_rate);
+                self.writer.data(id, tsec).u64(ts).f32s(&w).end()
+            }
+            t::RATES_SETPOINT => {
+                let r = row.euler_rate;
+                let s = &row.sigma;
+                let sp = frames::body_rates_frd(row.euler, [r[0] + s[3], r[1] + s[4], r[2] + s[5]]);
+                let thrust = self.thrust_fraction(row);
+                self.writer
+                    .data(id, tsec)
+                    .f32s(&sp)
+                    .f32s(&[0.0, 0.0, -thrust])
+                    .end()
+            }
+            t::TORQUE_SETPOINT => {
+                let m = self.scale.torque_nm;
+                let flu = [
+                    ratio(row.u[1], m[0]),
+                    ratio(row.u[2], m[1]),
+                    ratio(row.u[3], m[2]),
+                ];
+                let frd = frames::flu_to_frd(flu);
+                self.writer.data(id, tsec).u64(ts).f32s(&frd).end()
+            }
+            t::THRUST_SETPOINT => {
+                let thrust = self.thrust_fraction(row);
+                self.writer
+                    .data(id, tsec)
+                    .u64(ts)
+                    .f32s(&[0.0, 0.0, -thrust])
+                    .end()
+            }
+            t::ACTUATOR_MOTORS => {
+                let c = self.motor_controls(row);
+                let mut d = self.writer.data(id, tsec).u64(ts).u16(0).f32s(&c);
+                for _ in c.len()..t::MOTOR_SLOTS {
+                    d = d.f32(f64::NAN);
+                }
+                d.end()
+            }
+            t::ACTUATOR_OUTPUTS => {
+                let c = self.motor_controls(row);
+                let pwm = c.map(|c| {
+                    if c.is_nan() {
+                        px4::PWM_DISARMED_US
+                    } else {
+                        px4::PWM_MIN_US + c * (px4::PWM_MAX_US - px4::PWM_MIN_US)
+                    }
+                });
+                let mut d = self.writer.data(id, tsec).u32(pwm.len() as u32).f32s(&pwm);
+                for _ in pwm.len()..t::ACTUATOR_SLOTS {
+                    d = d.f32(0.0);
+                }
+                d.end()
+            }
+            t::ESC_STATUS => {
+                self.esc_counter = self.esc_counter.wrapping_add(1);
+                let armed = if row.armed { 0x0f } else { 0 };
+                let mut d = self.writer.data(id, tsec).u16(self.esc_counter).bytes(&[
+                    4,
+                    px4::ESC_CONNECTION_TYPE_PPM,
+                    0x0f,
+                    armed,
+                ]);
+                for w in row.w {
+                    let rpm = w * 60.0 / std::f64::consts::TAU;
+                    d = d.u64(ts).i32(rpm.round() as i32);
+                }
+                for _ in row.w.len()..ESC_SLOTS {
+                    d = d.u64(0).i32(0);
+                }
+                d.end()
+            }
+            t::STATUS => {
+                let key = self.status_key(row);
+                self.status.written = Some(key);
+                let (nav, intention, failsafe, arming) = key;
+                self.writer
+                    .data(id, tsec)
+                    .u64(self.status.nav_since_us)
+                    .bytes(&[
+                        nav,
+                        intention,
+                        arming,
+                        px4::VEHICLE_TYPE_ROTARY_WING,
+                        failsafe as u8,
+                        0,
+                        0,
+                        0,
+                        0,
+                        0,
+                        px4::SYSTEM_TYPE_QUADROTOR,
+                    ])
+                    .end()
+            }
+            t::LAND_DETECTED => {
+                self.status.landed_written = Some(row.on_ground);
+                let g = row.on_ground as u8;
+                self.writer.data(id, tsec).bytes(&[g, g]).end()
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Level of a run record: a refusal, an RC loss or a position loss is a warning, the rest
+/// (requested switches, reached items, landing) a notice.
+pub fn event_level(text: &str) -> LogLevel {
+    let warn = ["refused", "RC lost", "requires", "failsafe"];
+    if warn.iter().any(|w| text.contains(w)) {
+        LogLevel::Warning
+    } else {
+        LogLevel::Notice
+    }
+}
+
+impl<W: Write> LogSink for UlogSink<W> {
+    fn record(&mut self, row: &LogRow) -> io::Result<()> {
+        let t_us = micros(row.t);
+        self.last_row = Some(*row);
+        if self.status.mode != Some(row.mode) {
+            self.status.mode = Some(row.mode);
+            self.status.nav_since_us = t_us;
+        }
+        for id in 0..N as TopicId {
+            let changed = match id {
+                t::STATUS => self.status.written != Some(self.status_key(row)),
+                t::LAND_DETECTED => self.status.landed_written != Some(row.on_ground),
+                _ => false,
+            };
+            if self.due(id, t_us, changed) {
+                self.write_topic(id, row, t_us)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn event(&mut self, t_s: f64, text: &str) -> io::Result<()> {
+        if let Some((from, to, reason)) = parse_switch(text) {
+            let failsafe = [
+                ModeReason::RcLost,
+                ModeReason::NoPositionFix,
+                ModeReason::NoAltitudeEstimate,
+            ]
+            .iter()
+            .any(|r| r.text() == reason);
+            self.status.failsafe = failsafe;
+            if failsafe {
+                self.status.intention.get_or_insert(from);
+            } else {
+                self.status.intention = Some(to);
+            }
+        }
+        self.writer.write_log(t_s, event_level(text), text)
+    }
+}
