@@ -1,7 +1,7 @@
 //! pyulog (the PX4 project's reader) reads the `log.ulg` that `supertwist run` writes:
 //! `ulog_info` lists the topics, `ulog_params` the gains, `ulog_messages` the mode change and
-//! the refusal, and `ulog2csv` gives positions that match `log.csv` row for row (ENU → NED),
-//! with `nav_state` following the modes.
+//! the refusal, and `ulog2csv` gives positions that match `log.csv` at every logged instant
+//! (ENU → NED), with `nav_state` following the modes.
 
 #[path = "py/pyenv.rs"]
 mod pyenv;
@@ -71,7 +71,7 @@ fn pyulog_reads_log_ulg_and_its_positions_match_log_csv() {
     let venv = pyenv::venv();
     let dir = common::scratch("ulog-pyulog");
     common::write(&dir, "s.toml", SCENARIO);
-    // Every 5th step: 401 rows in both logs.
+    // Every 5th step: 401 rows in log.csv.
     let o = common::supertwist(&dir, &["run", "s.toml", "--out", "o", "--log-every", "5"]);
     let (out, err) = common::text(&o);
     assert!(o.status.success(), "{out}\n{err}");
@@ -91,11 +91,16 @@ fn pyulog_reads_log_ulg_and_its_positions_match_log_csv() {
         "vehicle_global_position",
         "vehicle_status",
         "actuator_outputs",
+        "vehicle_rates_setpoint",
+        "vehicle_torque_setpoint",
+        "vehicle_thrust_setpoint",
+        "actuator_motors",
+        "esc_status",
     ] {
         assert!(info.contains(topic), "{topic} missing:\n{info}");
     }
     let params = tool(&venv, "ulog_params", &[p]);
-    for name in ["STA_LAM_X", "LIM_TILT_DEG"] {
+    for name in ["MAV_TYPE", "SYS_AUTOSTART", "STA_LAM_X", "LIM_TILT_DEG"] {
         assert!(params.contains(name), "{name} missing:\n{params}");
     }
     let msgs = tool(&venv, "ulog_messages", &[p]);
@@ -119,10 +124,29 @@ fn pyulog_reads_log_ulg_and_its_positions_match_log_csv() {
         .map(|l| LogRow::parse_csv_line(l).unwrap())
         .collect();
     assert_eq!(csv_rows.len(), 401);
-    assert_eq!(ulog_rows.len(), csv_rows.len());
+    let by_time: HashMap<u64, &LogRow> = csv_rows
+        .iter()
+        .map(|r| ((r.t * 1e6).round() as u64, r))
+        .collect();
+    // Position is logged at 50 Hz (PX4's default profile) from the 200 Hz rows, and at the
+    // last instant: every ULog sample is a log.csv row.
+    assert!(
+        ulog_rows.len() >= csv_rows.len() / 4,
+        "{} position samples",
+        ulog_rows.len()
+    );
+    let last = ulog_rows.last().unwrap()[col["timestamp"]];
+    assert_eq!(
+        last,
+        (csv_rows[csv_rows.len() - 1].t * 1e6).round(),
+        "ends with the run"
+    );
     let mut climbed = false;
-    for (u, c) in ulog_rows.iter().zip(&csv_rows) {
-        assert_eq!(u[col["timestamp"]], (c.t * 1e6).round(), "timestamps");
+    for u in &ulog_rows {
+        let t_us = u[col["timestamp"]] as u64;
+        let c = by_time
+            .get(&t_us)
+            .unwrap_or_else(|| panic!("no log.csv row at {t_us} µs"));
         let ned = frames::enu_to_ned(c.pos);
         for (k, name) in ["x", "y", "z"].iter().enumerate() {
             // f32 in the ULog.

@@ -1,0 +1,636 @@
+//! The default flight's `log.ulg`, read with pyulog, carries every topic and field that Flight
+//! Review plots for a multicopter, with PX4's type and plausible values (finite, in range, and
+//! equal to `log.csv` where both hold the quantity); the topics whose data the run does not have
+//! are absent rather than faked; the file is at most 8 MB.
+//!
+//! The fact table below was written from Flight Review's plotting code (`app/plot_app/`:
+//! `configured_plots.py` for the main page, `pid_analysis_plots.py` with `rate_response.py` and
+//! `gyro_filter_analysis.py` for the PID analysis page, `plotted_tables.py` for the title and the
+//! info table, `plotting.py` for the map, `helper.py` for the vehicle type and the thrust and
+//! torque setpoints, `tornado_handlers/three_d.py` for the 3D view). Field types are PX4 v1.14's
+//! `msg/*.msg`.
+
+#[path = "py/pyenv.rs"]
+mod pyenv;
+
+mod common;
+
+use std::{collections::HashMap, path::Path, process::Command};
+
+use serde_json::Value;
+use supertwist_cli::frames;
+use supertwist_sim::{LogRow, Scenario};
+
+/// What a field must hold.
+#[derive(Clone, Copy, Debug)]
+enum Check {
+    /// Finite everywhere.
+    Finite,
+    /// Finite and within [lo, hi] everywhere.
+    Range(f64, f64),
+    /// Finite and within [lo, hi] while armed; NaN (PX4's "stopped") while disarmed.
+    RangeArmed(f64, f64),
+    /// PX4's "not set": NaN everywhere (the run has no such reference).
+    Unset,
+}
+
+use Check::*;
+
+/// (topic, fields, PX4 type, check, where Flight Review reads it).
+type Fact = (
+    &'static str,
+    &'static [&'static str],
+    &'static str,
+    Check,
+    &'static str,
+);
+
+const QUAT: &[&str] = &["q[0]", "q[1]", "q[2]", "q[3]"];
+const XYZ: &[&str] = &["xyz[0]", "xyz[1]", "xyz[2]"];
+
+/// Every field Flight Review reads of the topics we write.
+const FACTS: &[Fact] = &[
+    (
+        "vehicle_local_position",
+        &["x", "y", "z"],
+        "float",
+        Range(-1e4, 1e4),
+        "configured_plots: position and local position plots; plotted_tables: distance",
+    ),
+    (
+        "vehicle_local_position",
+        &["vx", "vy", "vz"],
+        "float",
+        Range(-50.0, 50.0),
+        "configured_plots: velocity; plotted_tables: speeds",
+    ),
+    (
+        "vehicle_local_position",
+        &["xy_valid", "z_valid", "v_xy_valid", "v_z_valid"],
+        "bool",
+        Range(1.0, 1.0),
+        "plotted_tables: valid samples",
+    ),
+    (
+        "vehicle_local_position",
+        &["ref_lat"],
+        "double",
+        Range(-90.0, 90.0),
+        "plotting.plot_map: anchor",
+    ),
+    (
+        "vehicle_local_position",
+        &["ref_lon"],
+        "double",
+        Range(-180.0, 180.0),
+        "plotting.plot_map: anchor",
+    ),
+    (
+        "vehicle_local_position",
+        &["ref_timestamp"],
+        "uint64_t",
+        Range(0.0, 0.0),
+        "plotting.plot_map: anchor (the reference is set before the flight)",
+    ),
+    (
+        "vehicle_local_position_setpoint",
+        &["x", "y", "z"],
+        "float",
+        Range(-1e4, 1e4),
+        "configured_plots: position setpoints",
+    ),
+    (
+        "vehicle_local_position_setpoint",
+        &["vx", "vy", "vz"],
+        "float",
+        Unset,
+        "configured_plots: velocity setpoints",
+    ),
+    (
+        "vehicle_global_position",
+        &["alt"],
+        "float",
+        Range(-500.0, 9000.0),
+        "configured_plots: altitude estimate",
+    ),
+    (
+        "vehicle_attitude",
+        QUAT,
+        "float",
+        Range(-1.0, 1.0),
+        "pyulog add_roll_pitch_yaw: roll/pitch/yaw plots, tilt; three_d; rate_response angle steps",
+    ),
+    (
+        "vehicle_attitude_setpoint",
+        &["q_d[0]", "q_d[1]", "q_d[2]", "q_d[3]"],
+        "float",
+        Range(-1.0, 1.0),
+        "roll_d/pitch_d/yaw_d setpoints; rate_response angle steps",
+    ),
+    (
+        "vehicle_attitude_setpoint",
+        &["yaw_sp_move_rate"],
+        "float",
+        Unset,
+        "configured_plots: yaw FF setpoint",
+    ),
+    (
+        "vehicle_angular_velocity",
+        XYZ,
+        "float",
+        Range(-35.0, 35.0),
+        "configured_plots: angular rates, FFT, PSD; pid_analysis",
+    ),
+    (
+        "vehicle_angular_velocity",
+        &["timestamp_sample"],
+        "uint64_t",
+        Finite,
+        "rate_response: time base",
+    ),
+    (
+        "vehicle_rates_setpoint",
+        &["roll", "pitch", "yaw"],
+        "float",
+        Range(-35.0, 35.0),
+        "configured_plots and pid_analysis: rate setpoints, step response",
+    ),
+    (
+        "vehicle_thrust_setpoint",
+        XYZ,
+        "float",
+        Range(-1.5, 0.0),
+        "helper.ActuatorControls: thrust (pid_analysis thrust band)",
+    ),
+    (
+        "vehicle_torque_setpoint",
+        XYZ,
+        "float",
+        Range(-1.5, 1.5),
+        "helper.ActuatorControls: torque setpoints (actuator controls plots)",
+    ),
+    (
+        "actuator_motors",
+        &["control[0]", "control[1]", "control[2]", "control[3]"],
+        "float",
+        RangeArmed(0.0, 1.0),
+        "pid_analysis: dynamic control allocation",
+    ),
+    (
+        "actuator_outputs",
+        &["noutputs"],
+        "uint32_t",
+        Range(4.0, 4.0),
+        "configured_plots: actuator outputs",
+    ),
+    (
+        "actuator_outputs",
+        &["output[0]", "output[1]", "output[2]", "output[3]"],
+        "float",
+        Range(900.0, 2000.0),
+        "configured_plots: actuator outputs (PWM, µs)",
+    ),
+    (
+        "esc_status",
+        &[
+            "esc[0].esc_rpm",
+            "esc[1].esc_rpm",
+            "esc[2].esc_rpm",
+            "esc[3].esc_rpm",
+        ],
+        "int32_t",
+        Range(0.0, 30000.0),
+        "gyro_filter_analysis: motor rpm",
+    ),
+    (
+        "esc_status",
+        &["esc_online_flags"],
+        "uint8_t",
+        Range(15.0, 15.0),
+        "gyro_filter_analysis: online ESCs",
+    ),
+    (
+        "vehicle_status",
+        &["nav_state"],
+        "uint8_t",
+        Range(0.0, 3.0),
+        "helper.get_flight_mode_changes: mode shading; three_d",
+    ),
+    (
+        "vehicle_status",
+        &["arming_state"],
+        "uint8_t",
+        Range(1.0, 2.0),
+        "gyro_filter_analysis.get_flying_intervals",
+    ),
+    (
+        "vehicle_status",
+        &["is_vtol", "in_transition_mode"],
+        "bool",
+        Range(0.0, 0.0),
+        "configured_plots: VTOL states",
+    ),
+    (
+        "vehicle_status",
+        &["vehicle_type"],
+        "uint8_t",
+        Range(1.0, 1.0),
+        "configured_plots: VTOL states",
+    ),
+    (
+        "vehicle_status",
+        &["failsafe", "failsafe_and_user_took_over"],
+        "bool",
+        Range(0.0, 1.0),
+        "failsafe shading",
+    ),
+    (
+        "vehicle_land_detected",
+        &["landed"],
+        "bool",
+        Range(0.0, 1.0),
+        "gyro_filter_analysis.get_flying_intervals (PID analysis windows)",
+    ),
+];
+
+/// Topics Flight Review reads that the run has no data for yet: they must be absent (not
+/// faked). Each names what is missing.
+const LEFT_OUT: &[(&str, &str)] = &[
+    (
+        "vehicle_gps_position",
+        "no GNSS receiver model output in the run (map, 3D view, GPS plots)",
+    ),
+    ("sensor_combined", "no IMU samples in the run"),
+    ("vehicle_air_data", "no barometer samples"),
+    ("vehicle_magnetometer", "no magnetometer samples"),
+    ("battery_status", "no battery model"),
+    ("estimator_status", "no navigation filter"),
+    (
+        "vehicle_local_position_groundtruth",
+        "no filter yet: vehicle_local_position is the truth",
+    ),
+    (
+        "vehicle_attitude_groundtruth",
+        "no filter yet: vehicle_attitude is the truth",
+    ),
+    ("vehicle_angular_velocity_groundtruth", "no filter yet"),
+    (
+        "manual_control_setpoint",
+        "the sticks are not in the log row",
+    ),
+    (
+        "manual_control_switches",
+        "the mode switch positions are not in the log row",
+    ),
+    (
+        "position_setpoint_triplet",
+        "the mission item index is not in the log row",
+    ),
+    (
+        "rate_ctrl_status",
+        "the STA integrals are not in the log row",
+    ),
+    (
+        "failsafe_flags",
+        "the per-check failsafe conditions are not in the log row",
+    ),
+    ("input_rc", "no RC receiver model"),
+];
+
+fn run_python(venv: &Path, script: &str, args: &[&str]) {
+    let py = pyenv::bin(venv, "python");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/py")
+        .join(script);
+    let out = Command::new(&py)
+        .arg(&script)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("running {py:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{script:?} failed: {}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn num(v: &Value) -> f64 {
+    match v {
+        Value::Null => f64::NAN,
+        Value::Bool(b) => f64::from(u8::from(*b)),
+        v => v.as_f64().unwrap_or_else(|| panic!("not a number: {v}")),
+    }
+}
+
+struct Log {
+    topics: HashMap<String, HashMap<String, (String, Vec<f64>)>>,
+    params: HashMap<String, (f64, String)>,
+    info: HashMap<String, String>,
+}
+
+fn load(json: &Path) -> Log {
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let topics = v["topics"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(name, fields)| {
+            let fields = fields
+                .as_object()
+                .unwrap()
+                .iter()
+                .map(|(f, d)| {
+                    let vals = d["values"].as_array().unwrap().iter().map(num).collect();
+                    (f.clone(), (d["type"].as_str().unwrap().to_string(), vals))
+                })
+                .collect();
+            (name.clone(), fields)
+        })
+        .collect();
+    let params = v["params"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, p)| (k.clone(), (num(&p[0]), p[1].as_str().unwrap().to_string())))
+        .collect();
+    let info = v["info"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, s)| (k.clone(), s.as_str().unwrap().to_string()))
+        .collect();
+    Log {
+        topics,
+        params,
+        info,
+    }
+}
+
+impl Log {
+    fn series(&self, topic: &str, field: &str) -> &[f64] {
+        &self.topics[topic]
+            .get(field)
+            .unwrap_or_else(|| panic!("{topic}.{field} missing"))
+            .1
+    }
+
+    /// (csv row, ulog sample index) of every sample of `topic`, matched by timestamp.
+    fn matched<'a>(&self, topic: &str, rows: &'a HashMap<u64, LogRow>) -> Vec<(&'a LogRow, usize)> {
+        let ts = self.series(topic, "timestamp");
+        ts.iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let row = rows
+                    .get(&(*t as u64))
+                    .unwrap_or_else(|| panic!("{topic} sample at {t} µs has no log.csv row"));
+                (row, i)
+            })
+            .collect()
+    }
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + b.abs())
+}
+
+#[test]
+fn default_flight_ulog_has_what_flight_review_reads() {
+    let venv = pyenv::venv();
+    let dir = common::scratch("ulog-flight-review");
+    let o = common::supertwist(&dir, &["run", "--out", "o"]);
+    let (out, err) = common::text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    let ulg = dir.join("o/log.ulg");
+    let size = std::fs::metadata(&ulg).unwrap().len();
+    assert!(size <= 8_000_000, "log.ulg is {size} bytes");
+    let json = dir.join("dump.json");
+    run_python(
+        &venv,
+        "ulog_dump.py",
+        &[ulg.to_str().unwrap(), json.to_str().unwrap()],
+    );
+    let log = load(&json);
+
+    // Identity: the title says Quadrotor, the info table names a generic quadrotor airframe.
+    assert_eq!(log.params["MAV_TYPE"], (2.0, "int".to_string()));
+    assert_eq!(log.params["SYS_AUTOSTART"], (4001.0, "int".to_string()));
+    assert_eq!(log.info["sys_name"], "supertwist");
+    assert_eq!(log.info["ver_hw"], "SITL");
+    assert!(!log.info["ver_sw"].is_empty());
+    assert!(
+        log.params.contains_key("STA_LAM_X"),
+        "the gains stay parameters"
+    );
+
+    for (topic, fields, ty, check, by) in FACTS {
+        assert!(
+            log.topics.contains_key(*topic),
+            "{topic} missing (read by {by})"
+        );
+        let armed = log.series(topic, "timestamp").len();
+        for f in *fields {
+            let (t, vals) = &log.topics[*topic]
+                .get(*f)
+                .unwrap_or_else(|| panic!("{topic}.{f} missing (read by {by})"));
+            assert_eq!(t, ty, "type of {topic}.{f}");
+            assert_eq!(vals.len(), armed);
+            assert!(!vals.is_empty(), "{topic}.{f} has no samples");
+            match *check {
+                Finite => assert!(vals.iter().all(|v| v.is_finite()), "{topic}.{f} not finite"),
+                Range(lo, hi) => {
+                    for v in vals {
+                        assert!(
+                            v.is_finite() && *v >= lo && *v <= hi,
+                            "{topic}.{f} = {v}, expected [{lo}, {hi}]"
+                        );
+                    }
+                }
+                RangeArmed(lo, hi) => {
+                    let arming = log.series("vehicle_status", "arming_state");
+                    let st = log.series("vehicle_status", "timestamp");
+                    let ts = log.series(topic, "timestamp");
+                    for (v, t) in vals.iter().zip(ts) {
+                        // The arming state of the last status at or before t.
+                        let k = st.partition_point(|s| s <= t).max(1) - 1;
+                        if arming[k] == 2.0 {
+                            assert!(*v >= lo && *v <= hi, "{topic}.{f} = {v} at {t} while armed");
+                        } else {
+                            assert!(v.is_nan(), "{topic}.{f} = {v} at {t} while disarmed");
+                        }
+                    }
+                }
+                Unset => assert!(
+                    vals.iter().all(|v| v.is_nan()),
+                    "{topic}.{f}: expected NaN (not set)"
+                ),
+            }
+        }
+        let ts = log.series(topic, "timestamp");
+        assert!(
+            ts.windows(2).all(|w| w[0] < w[1]),
+            "{topic} timestamps increase"
+        );
+    }
+    for (topic, why) in LEFT_OUT {
+        assert!(
+            !log.topics.contains_key(*topic),
+            "{topic} is written, but {why}"
+        );
+    }
+
+    // Quaternions are unit.
+    for (topic, q) in [
+        ("vehicle_attitude", "q"),
+        ("vehicle_attitude_setpoint", "q_d"),
+    ] {
+        let c: Vec<&[f64]> = (0..4)
+            .map(|i| log.series(topic, &format!("{q}[{i}]")))
+            .collect();
+        for k in 0..c[0].len() {
+            let n: f64 = c.iter().map(|s| s[k] * s[k]).sum();
+            assert!((n - 1.0).abs() < 1e-5, "|{topic}.{q}| = {n}");
+        }
+    }
+    // Logging rates of PX4's default profile: 250 Hz body rates, 100 Hz attitude, 50 Hz position,
+    // 10 Hz status (median interval; status is also written at each change).
+    for (topic, us) in [
+        ("vehicle_angular_velocity", 4_000.0),
+        ("vehicle_rates_setpoint", 4_000.0),
+        ("vehicle_attitude", 10_000.0),
+        ("vehicle_local_position", 20_000.0),
+        ("esc_status", 100_000.0),
+    ] {
+        let ts = log.series(topic, "timestamp");
+        let mut d: Vec<f64> = ts.windows(2).map(|w| w[1] - w[0]).collect();
+        d.sort_by(f64::total_cmp);
+        assert_eq!(d[d.len() / 2], us, "{topic} interval");
+    }
+
+    // Consistency with log.csv, sample by sample.
+    let text = std::fs::read_to_string(dir.join("o/log.csv")).unwrap();
+    let rows: HashMap<u64, LogRow> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let r = LogRow::parse_csv_line(l).unwrap();
+            ((r.t * 1e6).round() as u64, r)
+        })
+        .collect();
+    let last_t = rows.keys().max().copied().unwrap();
+    for (row, i) in log.matched("vehicle_local_position", &rows) {
+        let p = frames::enu_to_ned(row.pos);
+        let v = frames::enu_to_ned(row.vel);
+        for (k, a) in ["x", "y", "z"].iter().enumerate() {
+            assert!(
+                close(log.series("vehicle_local_position", a)[i], p[k], 1e-6),
+                "{a} at {}",
+                row.t
+            );
+        }
+        for (k, a) in ["vx", "vy", "vz"].iter().enumerate() {
+            assert!(
+                close(log.series("vehicle_local_position", a)[i], v[k], 1e-6),
+                "{a} at {}",
+                row.t
+            );
+        }
+    }
+    let lp_t = log.series("vehicle_local_position", "timestamp");
+    assert_eq!(
+        lp_t[lp_t.len() - 1] as u64,
+        last_t,
+        "the log ends at the run's end"
+    );
+    for (row, i) in log.matched("vehicle_attitude", &rows) {
+        let q = frames::quat_ned_from_euler_enu(row.euler);
+        for (k, qk) in q.iter().enumerate() {
+            assert!(close(
+                log.series("vehicle_attitude", &format!("q[{k}]"))[i],
+                *qk,
+                1e-6
+            ));
+        }
+    }
+    for (row, i) in log.matched("vehicle_angular_velocity", &rows) {
+        let w = frames::body_rates_frd(row.euler, row.euler_rate);
+        for (k, wk) in w.iter().enumerate() {
+            assert!(close(
+                log.series("vehicle_angular_velocity", &format!("xyz[{k}]"))[i],
+                *wk,
+                1e-6
+            ));
+        }
+    }
+    let nominal = Scenario::forest_fire().controller_config().vehicle;
+    let f_max = nominal.thrust_coeff * nominal.omega_max * nominal.omega_max;
+    for (row, i) in log.matched("vehicle_thrust_setpoint", &rows) {
+        let z = log.series("vehicle_thrust_setpoint", "xyz[2]")[i];
+        assert!(
+            close(z, -row.u[0] / (4.0 * f_max), 1e-6),
+            "thrust at {}",
+            row.t
+        );
+    }
+    for (row, i) in log.matched("esc_status", &rows) {
+        for k in 0..4 {
+            let rpm = log.series("esc_status", &format!("esc[{k}].esc_rpm"))[i];
+            assert!(
+                (rpm - row.w[k] * 60.0 / std::f64::consts::TAU).abs() <= 0.5,
+                "rpm {k} at {}",
+                row.t
+            );
+        }
+    }
+    let mut flew = false;
+    for (row, i) in log.matched("vehicle_status", &rows) {
+        let nav = log.series("vehicle_status", "nav_state")[i];
+        let expected = match row.mode.name() {
+            "manual" => 0.0,
+            "altitude" => 1.0,
+            "gps_fixed" => 2.0,
+            _ => 3.0,
+        };
+        assert_eq!(nav, expected, "nav_state at {}", row.t);
+        let arming = log.series("vehicle_status", "arming_state")[i];
+        assert_eq!(
+            arming,
+            if row.armed { 2.0 } else { 1.0 },
+            "arming at {}",
+            row.t
+        );
+    }
+    for (row, i) in log.matched("vehicle_land_detected", &rows) {
+        let landed = log.series("vehicle_land_detected", "landed")[i];
+        assert_eq!(
+            landed,
+            f64::from(u8::from(row.on_ground)),
+            "landed at {}",
+            row.t
+        );
+        flew |= landed == 0.0;
+    }
+    assert!(flew, "the land detector shows a flight");
+    // The mode shading has the run's switches: nav_state changes at the switch instants.
+    let summary = common::summary(&dir.join("o"));
+    let switches = summary["switches"].as_array().unwrap();
+    let nav = log.series("vehicle_status", "nav_state");
+    let st = log.series("vehicle_status", "timestamp");
+    let changes: Vec<f64> = (1..nav.len())
+        .filter(|&k| nav[k] != nav[k - 1])
+        .map(|k| st[k])
+        .collect();
+    assert_eq!(
+        changes.len(),
+        switches.len(),
+        "one nav_state change per switch"
+    );
+    for (c, s) in changes.iter().zip(switches) {
+        let t = s["t_s"].as_f64().unwrap();
+        assert!(
+            (c - t * 1e6).abs() <= 1.0,
+            "nav_state change at {c} µs, switch at {t} s"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
