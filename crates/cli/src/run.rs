@@ -5,7 +5,7 @@
 //! | file | content |
 //! |---|---|
 //! | `log.csv` | one row per plant step (or every N with `--log-every N`, always ending with the last instant), columns of `LogRow::CSV_HEADER` |
-//! | `log.ulg` | the same rows as PX4 ULog topics ([`crate::ulog::UlogSink`]), the controller's parameters ([`crate::link::params`]) as its parameters, mode changes, refusals and mission events as logged strings; opens in Flight Review, PlotJuggler, pyulog |
+//! | `log.ulg` | the same flight as PX4 ULog topics at PX4's default logging rates ([`crate::ulog::UlogSink`]), the controller's parameters ([`crate::link::params`]) as its parameters, mode changes, refusals and mission events as logged strings; opens in Flight Review, PlotJuggler, pyulog |
 //! | `summary.json` | status, steps, times, the force limit, metrics, switches, events |
 //! | `fig1_aerial_xy.{svg,png}` … `fig7_rotor_forces.{svg,png}` | the paper's Figures 1–7 ([`crate::figures`]) |
 //! | `report.html` | one self-contained page ([`crate::report`]) |
