@@ -20,8 +20,9 @@
 //!
 //! F_max, F_min, d, κ = c/b, ω_min, ω_max are the controller's nominal parameters (what PX4 would
 //! call its actuator effectiveness). The rate setpoint uses σ of the controller (computed from
-//! its estimate) with the true Euler rates of the row: exact with perfect sensors (the default),
-//! and off by the estimate's rate error otherwise.
+//! its estimate at its latest update) with the true Euler rates of the row: exact with perfect
+//! sensors and a controller update every plant step (the defaults), otherwise off by the
+//! estimate's rate error and the rate change since the update.
 //!
 //! `vehicle_status.failsafe` and `nav_state_user_intention` come from the run's mode switches
 //! ([`LogSink::event`]): a switch for "RC lost", "requires a position fix" or "requires an
