@@ -428,13 +428,13 @@ fn default_flight_ulog_has_what_flight_review_reads() {
             log.topics.contains_key(*topic),
             "{topic} missing (read by {by})"
         );
-        let armed = log.series(topic, "timestamp").len();
+        let samples = log.series(topic, "timestamp").len();
         for f in *fields {
             let (t, vals) = &log.topics[*topic]
                 .get(*f)
                 .unwrap_or_else(|| panic!("{topic}.{f} missing (read by {by})"));
             assert_eq!(t, ty, "type of {topic}.{f}");
-            assert_eq!(vals.len(), armed);
+            assert_eq!(vals.len(), samples);
             assert!(!vals.is_empty(), "{topic}.{f} has no samples");
             match *check {
                 Finite => assert!(vals.iter().all(|v| v.is_finite()), "{topic}.{f} not finite"),
