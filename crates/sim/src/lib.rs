@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 pub mod campaign;
+pub mod chattering;
 pub mod engine;
 pub mod frames;
 pub mod log;

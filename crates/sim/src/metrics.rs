@@ -35,6 +35,7 @@
 use serde::{Serialize, Serializer};
 use supertwist_control::FlightMode;
 
+use crate::chattering::{Chattering, ChatteringAccumulator};
 use crate::log::LogRow;
 
 /// Time after each entry into autonomous excluded from the tracking RMSE, s.
@@ -176,6 +177,8 @@ pub struct Metrics {
     pub steps_per_s: f64,
     /// Records not kept because of [`MAX_RECORDS`].
     pub records_dropped: u64,
+    /// Chattering per hover and cruise window (see [`crate::chattering`]).
+    pub chattering: Chattering,
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -231,6 +234,7 @@ pub struct MetricsAccumulator {
     hold_max: f64,
     wind: Vec<WindState>,
     saturated_rows: u64,
+    chattering: ChatteringAccumulator,
 }
 
 impl MetricsAccumulator {
@@ -275,6 +279,7 @@ impl MetricsAccumulator {
                 })
                 .collect(),
             saturated_rows: 0,
+            chattering: ChatteringAccumulator::new(dt_s),
         }
     }
 
@@ -452,6 +457,7 @@ impl MetricsAccumulator {
             }
         }
 
+        self.chattering.observe(row);
         self.prev = Some(*row);
     }
 
@@ -508,6 +514,7 @@ impl MetricsAccumulator {
         } else {
             None
         };
+        m.chattering = self.chattering.finish();
         self.metrics
     }
 }
