@@ -29,6 +29,7 @@ pub mod mission;
 pub mod mixer;
 pub mod mode;
 pub mod modes;
+pub mod motor_lead;
 pub mod params;
 pub mod setpoint;
 pub mod sta;
@@ -40,7 +41,7 @@ pub use controller::{Command, Controller, Inputs};
 pub use estimate::{Estimate, Sticks};
 pub use mission::{ItemKind, MissionError, MissionItem, YawSetting, MAX_MISSION_ITEMS};
 pub use mode::{FlightMode, ModeReason};
-pub use params::{ConfigError, ControllerConfig, Gains, Limits, NominalParams};
+pub use params::{AttitudeLaw, ConfigError, ControllerConfig, Gains, Limits, NominalParams};
 pub use setpoint::{AxisRef, HorizontalSetpoint, Setpoint, VerticalSetpoint};
 pub use telemetry::{Event, Events, Telemetry};
 

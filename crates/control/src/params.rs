@@ -6,6 +6,8 @@
 
 use crate::Real;
 
+pub use crate::motor_lead::AttitudeLaw;
+
 /// The controller's nominal vehicle parameters. Defaults are the paper's Table I.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NominalParams {
@@ -37,6 +39,14 @@ pub struct NominalParams {
     /// coefficient × v|v|). Used as feed-forward of A_x, A_y, A_z with still air assumed.
     /// Documented choice: 0 (the paper treats A_i as an unknown perturbation for the STA).
     pub drag_accel_coeff: [Real; 3],
+    /// Natural frequency ω_n of the nominal second-order motor response from commanded to
+    /// actual rotor speed, rad/s. Default 50 rad/s, the plant's documented default
+    /// (`supertwist-model`'s `VehicleParams::motor_natural_freq`). Used by
+    /// [`AttitudeLaw::ActuatorAware`] only.
+    pub motor_natural_freq: Real,
+    /// Damping ratio ζ of the nominal motor response, dimensionless. Default 1 (critically
+    /// damped), the plant's documented default. Used by [`AttitudeLaw::ActuatorAware`] only.
+    pub motor_damping: Real,
 }
 
 impl Default for NominalParams {
@@ -61,6 +71,8 @@ impl NominalParams {
             omega_min: 100.0,
             omega_max: 880.0,
             drag_accel_coeff: [0.0; 3],
+            motor_natural_freq: 50.0,
+            motor_damping: 1.0,
         }
     };
 }
@@ -159,6 +171,9 @@ pub struct ControllerConfig {
     pub gains: Gains,
     /// Limits.
     pub limits: Limits,
+    /// Which attitude law runs: the paper's explicit STA, or the STA with the nominal motor
+    /// model taken into account.
+    pub attitude_law: AttitudeLaw,
 }
 
 impl Default for Gains {
@@ -204,6 +219,7 @@ impl ControllerConfig {
         vehicle: NominalParams::DEFAULT,
         gains: Gains::DEFAULT,
         limits: Limits::DEFAULT,
+        attitude_law: AttitudeLaw::DEFAULT,
     };
 }
 
@@ -276,6 +292,8 @@ impl ControllerConfig {
                 v.izz,
                 v.thrust_coeff,
                 v.torque_coeff,
+                v.motor_natural_freq,
+                v.motor_damping,
             ],
         )
     }

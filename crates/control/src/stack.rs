@@ -11,7 +11,9 @@
 //!    roll and pitch references are taken as given (clamped to the tilt limit).
 //! 3. **Attitude** (always): the sign STA eq. (9)–(17) ([`laws::attitude`]) gives U2, U3, U4.
 //! 4. **Mixer** ([`crate::mixer`]): rotor speeds, achieved U, per-channel saturation.
-//! 5. **STA integrals** advance one explicit-Euler step, conditioned on this step's saturation:
+//! 5. **Motor lead** ([`crate::motor_lead`]), with [`AttitudeLaw::ActuatorAware`] only: the
+//!    rotor-speed commands go through the inversion of the nominal motor model.
+//! 6. **STA integrals** advance one explicit-Euler step, conditioned on this step's saturation:
 //!    U1 → z (or the law's own thrust bound), U2/U3/U4 → φ/θ/ψ, the tilt limit and the thrust
 //!    floor → x/y. So there is no one-step delay between saturation and anti-windup.
 //!
@@ -49,6 +51,7 @@ use crate::{
     laws::{self, altitude, attitude, position, thrust},
     math::{valid_dt, Trig},
     mixer::Mixer,
+    motor_lead::{AttitudeLaw, MotorLead},
     params::{ControllerConfig, Gains},
     setpoint::{HorizontalSetpoint, Setpoint, VerticalSetpoint},
     sta::{Saturation, SuperTwisting, Switching},
@@ -182,6 +185,7 @@ pub struct ControlStack {
     last_dt: Real,
     last: StackOutput,
     last_saturation: [Saturation; 6],
+    lead: MotorLead,
 }
 
 impl Default for ControlStack {
@@ -212,6 +216,7 @@ impl ControlStack {
             last_dt: 0.0,
             last: StackOutput::ZERO,
             last_saturation: [Saturation::None; 6],
+            lead: MotorLead::NEW,
         }
     }
 
@@ -233,6 +238,7 @@ impl ControlStack {
         last_dt: 0.0,
         last: StackOutput::ZERO,
         last_saturation: [Saturation::None; 6],
+        lead: MotorLead::NEW,
     };
 
     /// Zeroes the integrals and filters; the last output becomes [`StackOutput::ZERO`] (no rotor
@@ -245,6 +251,7 @@ impl ControlStack {
         self.last_dt = 0.0;
         self.last = StackOutput::ZERO;
         self.last_saturation = [Saturation::None; 6];
+        self.lead.reset();
     }
 
     /// Pushes the configuration in: the STA gains, the mixer of the nominal parameters and the
@@ -288,6 +295,13 @@ impl ControlStack {
     ) -> &StackOutput {
         let e = self.evaluate(cfg, est, sp, dt);
         let mix = self.mixer.mix(e.u_cmd);
+        let rotor_speed_cmd = match cfg.attitude_law {
+            AttitudeLaw::Paper => {
+                self.lead.reset();
+                mix.rotor_speed
+            }
+            AttitudeLaw::ActuatorAware => self.lead.step(&cfg.vehicle, mix.rotor_speed, dt),
+        };
 
         let sat = [
             e.law_saturation[X],
@@ -310,7 +324,7 @@ impl ControlStack {
         }
         self.last_saturation = sat;
         self.last = StackOutput {
-            rotor_speed_cmd: mix.rotor_speed,
+            rotor_speed_cmd,
             u_cmd: e.u_cmd,
             u_mixed: mix.u,
             saturated: mix.saturated(),

@@ -158,6 +158,31 @@ pub struct ControllerSection {
     pub gains: GainsSection,
     /// `[controller.limits]`: tilt, rates, speeds and other limits of the modes.
     pub limits: LimitsSection,
+    /// `attitude_law`: `paper` (default: the paper's explicit STA, eq. 17) or `actuator_aware`
+    /// (the STA with the nominal motor model's inversion on the rotor commands, which removes the
+    /// limit cycle the paper's law has with the vehicle's second-order motors; see
+    /// `supertwist_control::motor_lead`, which also says why it is not the default yet).
+    pub attitude_law: AttitudeLawSetting,
+}
+
+/// `[controller] attitude_law`: mirrors [`supertwist_control::AttitudeLaw`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttitudeLawSetting {
+    /// The paper's explicit STA, eq. (9)–(17).
+    #[default]
+    Paper,
+    /// The same STA with the inversion of the nominal motor model on the rotor commands.
+    ActuatorAware,
+}
+
+impl From<AttitudeLawSetting> for supertwist_control::AttitudeLaw {
+    fn from(s: AttitudeLawSetting) -> Self {
+        match s {
+            AttitudeLawSetting::Paper => supertwist_control::AttitudeLaw::Paper,
+            AttitudeLawSetting::ActuatorAware => supertwist_control::AttitudeLaw::ActuatorAware,
+        }
+    }
 }
 
 /// `[controller.nominal]`: mirrors [`NominalParams`]; defaults are its `Default` (Table I).
@@ -188,6 +213,10 @@ pub struct NominalSection {
     pub omega_max: f64,
     /// Nominal drag feed-forward per axis, 1/m. Default [0, 0, 0].
     pub drag_accel_coeff: [f64; 3],
+    /// Nominal motor natural frequency ω_n, rad/s. Default 50 (the plant's default).
+    pub motor_natural_freq: f64,
+    /// Nominal motor damping ratio ζ. Default 1 (the plant's default).
+    pub motor_damping: f64,
 }
 
 impl Default for NominalSection {
@@ -211,6 +240,8 @@ impl From<NominalParams> for NominalSection {
             omega_min: p.omega_min,
             omega_max: p.omega_max,
             drag_accel_coeff: p.drag_accel_coeff,
+            motor_natural_freq: p.motor_natural_freq,
+            motor_damping: p.motor_damping,
         }
     }
 }
@@ -230,6 +261,8 @@ impl From<&NominalSection> for NominalParams {
             omega_min: s.omega_min,
             omega_max: s.omega_max,
             drag_accel_coeff: s.drag_accel_coeff,
+            motor_natural_freq: s.motor_natural_freq,
+            motor_damping: s.motor_damping,
         }
     }
 }
@@ -686,6 +719,7 @@ impl Scenario {
             vehicle: (&self.controller.nominal).into(),
             gains: (&self.controller.gains).into(),
             limits: (&self.controller.limits).into(),
+            attitude_law: self.controller.attitude_law.into(),
         }
     }
 
@@ -1021,6 +1055,16 @@ fn validate_controller(c: &ControllerSection) -> Result<(), ScenarioError> {
     for (i, &v) in n.drag_accel_coeff.iter().enumerate() {
         non_negative(&format!("{p}.drag_accel_coeff[{i}]"), v, "1/m")?;
     }
+    positive(
+        &format!("{p}.motor_natural_freq"),
+        n.motor_natural_freq,
+        "rad/s",
+    )?;
+    positive(
+        &format!("{p}.motor_damping"),
+        n.motor_damping,
+        "(dimensionless)",
+    )?;
 
     let g = &c.gains;
     let p = "controller.gains";

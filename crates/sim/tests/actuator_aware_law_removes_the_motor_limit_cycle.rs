@@ -1,0 +1,100 @@
+//! The actuator-aware attitude law (`[controller] attitude_law = "actuator_aware"`) removes the limit cycle that the
+//! paper's explicit STA has with the vehicle's second-order motors, as issue 10 asks, in the
+//! GPS-fixed hover of the forest-fire mission (`metrics.chattering.hover`): with the default
+//! motors (ω_n = 50 rad/s) roll and pitch HF RMS ≤ 0.02°, U2 and U3 ≤ 0.005 N m, every rotor
+//! speed ≤ 1 rad/s; with ω_n = 25 rad/s and a matching nominal, completed, ≤ 0.1°, ≤ 0.01 N m and
+//! autonomous tracking RMSE ≤ 0.05 m; with ω_n = 25 rad/s and the nominal left at 50, completed
+//! and ≤ 0.3°. The paper's law, still selectable, keeps its cycle on the same mission (at least
+//! ten times the new law's roll and pitch).
+
+use supertwist_sim::chattering::WindowChattering;
+use supertwist_sim::scenario::AttitudeLawSetting;
+use supertwist_sim::{run, NullSink, RunOptions, RunResult, Scenario};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// Flies the forest-fire mission with plant motor ω_n `plant`, nominal ω_n `nominal` (rad/s)
+/// and the attitude law `law`.
+fn fly(plant: f64, nominal: f64, law: AttitudeLawSetting) -> RunResult {
+    let mut s = Scenario::forest_fire();
+    s.vehicle.motor_natural_freq = plant;
+    s.controller.nominal.motor_natural_freq = nominal;
+    s.controller.attitude_law = law;
+    run(&s, &mut NullSink, RunOptions::default())
+}
+
+fn hover(r: &RunResult) -> &WindowChattering {
+    assert!(r.status.is_completed(), "status: {}", r.status);
+    let h = r
+        .metrics
+        .chattering
+        .hover
+        .as_ref()
+        .expect("the mission has a GPS-fixed hover");
+    assert!(
+        h.t_start_s < 33.5 && h.t_end_s > 37.5,
+        "hover window {}..{} s",
+        h.t_start_s,
+        h.t_end_s
+    );
+    h
+}
+
+fn roll_pitch(h: &WindowChattering) -> f64 {
+    h.euler_hf_rms_rad[0].max(h.euler_hf_rms_rad[1])
+}
+
+fn torque(h: &WindowChattering) -> f64 {
+    h.u_hf_rms[1].max(h.u_hf_rms[2])
+}
+
+#[test]
+fn default_motors_hover_without_chattering() {
+    let r = fly(50.0, 50.0, AttitudeLawSetting::ActuatorAware);
+    let h = hover(&r);
+    assert!(
+        roll_pitch(h) <= 0.02 * DEG,
+        "roll/pitch {} rad",
+        roll_pitch(h)
+    );
+    assert!(torque(h) <= 0.005, "U2/U3 {} N m", torque(h));
+    for (i, &w) in h.rotor_speed_hf_rms_rads.iter().enumerate() {
+        assert!(w <= 1.0, "rotor {} HF RMS {w} rad/s", i + 1);
+    }
+    let paper = fly(50.0, 50.0, AttitudeLawSetting::Paper);
+    let p = hover(&paper);
+    assert!(
+        roll_pitch(p) >= 10.0 * roll_pitch(h),
+        "paper law {} rad against {} rad",
+        roll_pitch(p),
+        roll_pitch(h)
+    );
+}
+
+#[test]
+fn slow_motors_with_a_matching_nominal_hover_without_chattering() {
+    let r = fly(25.0, 25.0, AttitudeLawSetting::ActuatorAware);
+    let h = hover(&r);
+    assert!(
+        roll_pitch(h) <= 0.1 * DEG,
+        "roll/pitch {} rad",
+        roll_pitch(h)
+    );
+    assert!(torque(h) <= 0.01, "U2/U3 {} N m", torque(h));
+    let rmse = r
+        .metrics
+        .autonomous_tracking_rmse_m
+        .expect("autonomous rows");
+    assert!(rmse <= 0.05, "tracking RMSE {rmse} m");
+}
+
+#[test]
+fn slow_motors_with_a_twice_too_fast_nominal_stay_within_a_third_of_a_degree() {
+    let r = fly(25.0, 50.0, AttitudeLawSetting::ActuatorAware);
+    let h = hover(&r);
+    assert!(
+        roll_pitch(h) <= 0.3 * DEG,
+        "roll/pitch {} rad",
+        roll_pitch(h)
+    );
+}
