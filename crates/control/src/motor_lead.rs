@@ -165,13 +165,11 @@ impl MotorLead {
             // Trapezoidal step of y'' = wf² (u − y) − 2 wf y'.
             let h = dt;
             let det = (1.0 + 0.5 * h * wf) * (1.0 + 0.5 * h * wf);
-            for i in 0..4 {
-                let r1 = self.y[i] + 0.5 * h * self.y_dot[i];
-                let r2 = -0.5 * h * wf * wf * self.y[i]
-                    + (1.0 - h * wf) * self.y_dot[i]
-                    + h * wf * wf * desired[i];
-                self.y[i] = (r1 * (1.0 + h * wf) + r2 * 0.5 * h) / det;
-                self.y_dot[i] = (-0.5 * h * wf * wf * r1 + r2) / det;
+            for ((y, y_dot), &u) in self.y.iter_mut().zip(&mut self.y_dot).zip(&desired) {
+                let r1 = *y + 0.5 * h * *y_dot;
+                let r2 = -0.5 * h * wf * wf * *y + (1.0 - h * wf) * *y_dot + h * wf * wf * u;
+                *y = (r1 * (1.0 + h * wf) + r2 * 0.5 * h) / det;
+                *y_dot = (-0.5 * h * wf * wf * r1 + r2) / det;
             }
         }
         let c1 = 2.0 * p.motor_damping / wn;

@@ -248,8 +248,8 @@ impl ChatteringAccumulator {
         self.head = (self.head + 1) % len;
         if self.filled < len {
             self.filled += 1;
-            for i in 0..SIGNALS {
-                self.sum[i] += x[i];
+            for (sum, v) in self.sum.iter_mut().zip(x) {
+                *sum += v;
             }
         } else {
             for i in 0..SIGNALS {
@@ -261,8 +261,8 @@ impl ChatteringAccumulator {
             self.since_resum = 0;
             self.sum = [0.0; SIGNALS];
             for s in &self.ring {
-                for i in 0..SIGNALS {
-                    self.sum[i] += s[i];
+                for (sum, v) in self.sum.iter_mut().zip(s) {
+                    *sum += v;
                 }
             }
         }
@@ -278,8 +278,8 @@ impl ChatteringAccumulator {
         }
         self.t_last_centre = t_centre;
         self.n += 1;
-        for i in 0..SIGNALS {
-            let r = centre[i] - self.sum[i] / len as f64;
+        for (i, &c) in centre.iter().enumerate() {
+            let r = c - self.sum[i] / len as f64;
             self.sum_sq[i] += r * r;
             let s = if r > 0.0 {
                 1
