@@ -70,6 +70,12 @@
 //! mission crashes. Set the nominal to the motors' measured response, or fly
 //! [`AttitudeLaw::Paper`] on a vehicle whose motors are not characterised.
 //!
+//! ω_f = 5 ω_n must also stay well below the control rate's Nyquist frequency π/h (3142 rad/s
+//! at 1 ms): with a matched ω_n = 100 rad/s (ω_f = 500) the hover is at 0.003°, 0.0014 N m,
+//! 0.17 rad/s, but with a matched ω_n = 1000 rad/s (ω_f = 5000) the discrete lead amplifies the
+//! 1 kHz chattering and the rotors swing at 283 rad/s HF RMS (0.21° of roll). No cap on ω_f is
+//! applied yet: for motors that fast, fly [`AttitudeLaw::Paper`].
+//!
 //! The lead's clamp to [ω_min, ω_max] is not reported to the STA anti-windup, and a command step
 //! of Δ moves the lead's output by up to r²Δ = 25Δ, so aggressive manoeuvres hit the clamp. On
 //! the simulator's random-switching campaign (`random_switching_campaign_is_stable`) 2 of its
