@@ -46,7 +46,10 @@
 //!
 //! The 99th percentile of the ratio is given too: the maximum is set by a single sample.
 
-use supertwist_control::{FlightMode, Gains, NominalParams};
+use supertwist_control::{
+    math::{wrap_pi, Trig},
+    FlightMode, Gains, NominalParams, Vec3,
+};
 use supertwist_sim::LogRow;
 
 /// Channel names, in the controller's order.
@@ -99,30 +102,17 @@ pub fn channel_active(i: usize, mode: FlightMode) -> bool {
 
 /// V_i (see the module documentation) of all six channels at `row`.
 pub fn control_v(row: &LogRow, p: &NominalParams) -> [f64; 6] {
-    let (sf, cf) = row.euler[0].sin_cos();
-    let (st, ct) = row.euler[1].sin_cos();
-    let (sp, cp) = row.euler[2].sin_cos();
+    // R(Θ) e3: (U_x, U_y) of eq. (28) and cos φ cos θ, from the controller's one definition.
+    let axis = Trig::of(&Vec3::from(row.euler)).thrust_axis();
     let u1m = row.u[0] / p.mass;
-    let ux = sf * sp + cf * st * cp;
-    let uy = -sf * cp + cf * st * sp;
     [
-        u1m * ux,
-        u1m * uy,
-        cf * ct * u1m,
+        u1m * axis.x,
+        u1m * axis.y,
+        axis.z * u1m,
         row.u[1] / p.ixx,
         row.u[2] / p.iyy,
         row.u[3] / p.izz,
     ]
-}
-
-/// Wraps an angle to (−π, π].
-fn wrap_pi(a: f64) -> f64 {
-    let w = a.rem_euclid(std::f64::consts::TAU);
-    if w > std::f64::consts::PI {
-        w - std::f64::consts::TAU
-    } else {
-        w
-    }
 }
 
 /// The controller's feed-forward f̂_i (module documentation) at row `k` of `rows`, with the
@@ -387,14 +377,5 @@ mod tests {
         );
         assert_eq!(est[2].samples_used, 6);
         assert_eq!(est[2].samples_excluded, 4);
-    }
-
-    #[test]
-    fn wrap_pi_maps_into_the_half_open_interval() {
-        use std::f64::consts::PI;
-        assert!((wrap_pi(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
-        assert!((wrap_pi(-3.0 * PI / 2.0) - PI / 2.0).abs() < 1e-12);
-        assert!((wrap_pi(PI) - PI).abs() < 1e-12);
-        assert!(wrap_pi(0.1) == 0.1);
     }
 }

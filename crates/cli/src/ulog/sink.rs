@@ -39,7 +39,7 @@
 use std::io::{self, Write};
 
 use supertwist_control::mixer::Mixer;
-use supertwist_control::telemetry::ModeReason;
+use supertwist_control::ModeReason;
 use supertwist_control::{FlightMode, NominalParams};
 use supertwist_sim::{LogRow, LogSink};
 
