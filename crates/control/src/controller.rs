@@ -121,9 +121,15 @@ impl Controller {
     }
 
     /// Replaces the configuration (gains pushed in flight, e.g. by a ground station). The STA
-    /// integral states are kept.
-    pub fn set_config(&mut self, config: ControllerConfig) {
+    /// integral states are kept. A configuration that does not pass
+    /// [`ControllerConfig::validate`] is refused, and the one in force is kept.
+    pub fn set_config(
+        &mut self,
+        config: ControllerConfig,
+    ) -> Result<(), crate::params::ConfigError> {
+        config.validate()?;
         self.config = config;
+        Ok(())
     }
 
     /// Loads a mission (validated, then copied into fixed on-board storage; on error the previous

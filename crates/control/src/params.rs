@@ -4,10 +4,17 @@
 //! error can be studied: the simulator may fly a 1.5 kg plant with a controller that believes
 //! 1.26 kg.
 
+use core::fmt;
+
 use crate::Real;
 
 /// The controller's nominal vehicle parameters. Defaults are the paper's Table I.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct NominalParams {
     /// Mass m, kg (Table I: 1.26).
     pub mass: Real,
@@ -71,6 +78,11 @@ impl NominalParams {
 
 /// Gains of the six channels, indexed [x, y, z, φ, θ, ψ] (the paper's i = 1, 3, 5, 7, 9, 11).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct Gains {
     /// STA proportional gains λ_i. Paper, Section V: [10, 10, 5, 15, 15, 5].
     pub lambda: [Real; 6],
@@ -90,6 +102,11 @@ pub struct Gains {
 
 /// Limits the modes and laws respect.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct Limits {
     /// Largest tilt reference (roll or pitch), rad. Default 35° as PX4's `MPC_MAN_TILT_MAX`.
     pub tilt_max_rad: Real,
@@ -138,8 +155,15 @@ impl Default for Limits {
 
 /// Everything the controller is configured with.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, default)
+)]
 pub struct ControllerConfig {
-    /// Nominal vehicle parameters.
+    /// Nominal vehicle parameters (`nominal` when serialised, as a scenario's
+    /// `[controller.nominal]`).
+    #[cfg_attr(feature = "serde", serde(rename = "nominal"))]
     pub vehicle: NominalParams,
     /// Gains.
     pub gains: Gains,
@@ -172,6 +196,335 @@ impl Default for Gains {
             k: [2.0, 2.0, 2.0, 15.0, 15.0, 3.0],
             epsilon: [1.0, 1.0, 5.0, 0.0, 0.0, 0.0],
             integral_limit: [5.0, 5.0, 5.0, 100.0, 100.0, 100.0],
+        }
+    }
+}
+
+/// What a configuration value should have been ([`ConfigError::expected`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Expected {
+    /// A finite number > 0, in the unit given (empty: a plain number).
+    Positive(&'static str),
+    /// A finite number ≥ 0, in the unit given (empty: a plain number).
+    NonNegative(&'static str),
+    /// A rotor speed below the nominal hover speed, which is given, rad/s.
+    BelowHoverOmega(Real),
+    /// A finite rotor speed above the nominal hover speed, which is given, rad/s.
+    AboveHoverOmega(Real),
+    /// A range stated in words, e.g. `a number in [0, 0.5)`.
+    Range(&'static str),
+}
+
+impl fmt::Display for Expected {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let with_unit = |f: &mut fmt::Formatter<'_>, what: &str, unit: &str| {
+            f.write_str(what)?;
+            if unit.is_empty() {
+                Ok(())
+            } else {
+                write!(f, " {unit}")
+            }
+        };
+        match *self {
+            Expected::Positive(unit) => with_unit(f, "a finite number > 0", unit),
+            Expected::NonNegative(unit) => with_unit(f, "a finite number ≥ 0", unit),
+            Expected::BelowHoverOmega(w) => {
+                write!(f, "below the nominal hover speed {w:.1} rad/s")
+            }
+            Expected::AboveHoverOmega(w) => {
+                write!(
+                    f,
+                    "a finite number above the nominal hover speed {w:.1} rad/s"
+                )
+            }
+            Expected::Range(text) => f.write_str(text),
+        }
+    }
+}
+
+/// A [`ControllerConfig`] value out of its range: which field, its value and what was expected.
+///
+/// The field is named as a scenario file spells it below `[controller]`: section (`nominal`,
+/// `gains`, `limits`), field, and for the per-channel arrays the index, e.g. `gains.lambda[3]`
+/// ([`ConfigError::path`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConfigError {
+    /// `nominal`, `gains` or `limits`.
+    pub section: &'static str,
+    /// The field within the section (`lambda`, `tilt_max_rad`, ...).
+    pub field: &'static str,
+    /// The element of an array field (channel [x, y, z, φ, θ, ψ], or axis x, y, z).
+    pub index: Option<usize>,
+    /// The offending value, in the field's unit.
+    pub value: Real,
+    /// What was expected.
+    pub expected: Expected,
+}
+
+/// The dotted path of a [`ConfigError`]'s field (`gains.lambda[3]`), for display.
+#[derive(Clone, Copy, Debug)]
+pub struct FieldPath<'a>(&'a ConfigError);
+
+impl fmt::Display for FieldPath<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}.{}", self.0.section, self.0.field)?;
+        match self.0.index {
+            Some(i) => write!(f, "[{i}]"),
+            None => Ok(()),
+        }
+    }
+}
+
+impl ConfigError {
+    /// The field's path below `[controller]`, e.g. `gains.lambda[3]`.
+    pub fn path(&self) -> FieldPath<'_> {
+        FieldPath(self)
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "`{}` = {} is out of range: expected {}",
+            self.path(),
+            self.value,
+            self.expected
+        )
+    }
+}
+
+/// One section's checks: each returns the first value out of range.
+struct Checker {
+    section: &'static str,
+}
+
+impl Checker {
+    fn check(
+        &self,
+        ok: bool,
+        field: &'static str,
+        index: Option<usize>,
+        value: Real,
+        expected: Expected,
+    ) -> Result<(), ConfigError> {
+        if ok {
+            Ok(())
+        } else {
+            Err(ConfigError {
+                section: self.section,
+                field,
+                index,
+                value,
+                expected,
+            })
+        }
+    }
+
+    fn positive(
+        &self,
+        field: &'static str,
+        index: Option<usize>,
+        v: Real,
+        unit: &'static str,
+    ) -> Result<(), ConfigError> {
+        let ok = v.is_finite() && v > 0.0;
+        self.check(ok, field, index, v, Expected::Positive(unit))
+    }
+
+    fn non_negative(
+        &self,
+        field: &'static str,
+        index: Option<usize>,
+        v: Real,
+        unit: &'static str,
+    ) -> Result<(), ConfigError> {
+        let ok = v.is_finite() && v >= 0.0;
+        self.check(ok, field, index, v, Expected::NonNegative(unit))
+    }
+}
+
+impl NominalParams {
+    /// Checks every value: masses, lengths, inertias and coefficients positive (rotor inertia
+    /// and drag feed-forward may be 0), and hover possible between `omega_min` and `omega_max`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let c = Checker { section: "nominal" };
+        c.positive("mass", None, self.mass, "kg")?;
+        c.positive("arm_length", None, self.arm_length, "m")?;
+        c.positive("ixx", None, self.ixx, "kg m²")?;
+        c.positive("iyy", None, self.iyy, "kg m²")?;
+        c.positive("izz", None, self.izz, "kg m²")?;
+        c.non_negative("rotor_inertia", None, self.rotor_inertia, "kg m²")?;
+        c.positive("thrust_coeff", None, self.thrust_coeff, "N s²/rad²")?;
+        c.positive("torque_coeff", None, self.torque_coeff, "N m s²/rad²")?;
+        c.positive("gravity", None, self.gravity, "m/s²")?;
+        c.non_negative("omega_min", None, self.omega_min, "rad/s")?;
+        let hover = self.hover_omega();
+        c.check(
+            self.omega_min.is_finite() && self.omega_min < hover,
+            "omega_min",
+            None,
+            self.omega_min,
+            Expected::BelowHoverOmega(hover),
+        )?;
+        c.check(
+            self.omega_max.is_finite() && self.omega_max > hover,
+            "omega_max",
+            None,
+            self.omega_max,
+            Expected::AboveHoverOmega(hover),
+        )?;
+        for (i, &v) in self.drag_accel_coeff.iter().enumerate() {
+            c.non_negative("drag_accel_coeff", Some(i), v, "1/m")?;
+        }
+        Ok(())
+    }
+}
+
+impl Gains {
+    /// Checks every channel, in order x, y, z, φ, θ, ψ: λ > 0, α ≥ 0, k ≥ 0, integral limit
+    /// > 0, and ε > 0 on the sigmoid channels x, y, z (≥ 0 on the others, where it is unused).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let c = Checker { section: "gains" };
+        for i in 0..6 {
+            let at = Some(i);
+            c.positive("lambda", at, self.lambda[i], "")?;
+            c.non_negative("alpha", at, self.alpha[i], "")?;
+            c.non_negative("k", at, self.k[i], "1/s")?;
+            c.positive(
+                "integral_limit",
+                at,
+                self.integral_limit[i],
+                "(channel units)",
+            )?;
+            if i < 3 {
+                c.positive("epsilon", at, self.epsilon[i], "(sigmoid channel)")?;
+            } else {
+                c.non_negative("epsilon", at, self.epsilon[i], "")?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Limits {
+    /// Checks every limit: tilt in (0, 1.5) rad, rates and speeds > 0, deadzone in [0, 0.5),
+    /// `min_tilt_cos` in (0, 1].
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let c = Checker { section: "limits" };
+        let t = self.tilt_max_rad;
+        c.check(
+            t.is_finite() && t > 0.0 && t < 1.5,
+            "tilt_max_rad",
+            None,
+            t,
+            Expected::Range("a number in (0, 1.5) rad (below 86°)"),
+        )?;
+        c.positive("yaw_rate_max_rads", None, self.yaw_rate_max_rads, "rad/s")?;
+        c.positive("climb_rate_max_mps", None, self.climb_rate_max_mps, "m/s")?;
+        c.positive(
+            "descent_rate_max_mps",
+            None,
+            self.descent_rate_max_mps,
+            "m/s",
+        )?;
+        let d = self.throttle_deadzone;
+        c.check(
+            d.is_finite() && (0.0..0.5).contains(&d),
+            "throttle_deadzone",
+            None,
+            d,
+            Expected::Range("a number in [0, 0.5)"),
+        )?;
+        c.positive("cruise_speed_mps", None, self.cruise_speed_mps, "m/s")?;
+        c.positive("accel_max_mps2", None, self.accel_max_mps2, "m/s²")?;
+        c.positive("takeoff_speed_mps", None, self.takeoff_speed_mps, "m/s")?;
+        c.positive("land_speed_mps", None, self.land_speed_mps, "m/s")?;
+        c.positive("acceptance_radius_m", None, self.acceptance_radius_m, "m")?;
+        let m = self.min_tilt_cos;
+        c.check(
+            m.is_finite() && m > 0.0 && m <= 1.0,
+            "min_tilt_cos",
+            None,
+            m,
+            Expected::Range("a number in (0, 1]"),
+        )?;
+        Ok(())
+    }
+}
+
+impl ControllerConfig {
+    /// Checks the nominal parameters, the gains and the limits, in that order, and returns the
+    /// first value out of range. The one source of the configuration's ranges: the scenario
+    /// file, the ground station's parameter protocol and [`crate::Controller::set_config`] all
+    /// call it. The ranges keep every value finite and of the sign the laws need (no division
+    /// by zero, no flipped sign); they do not check the paper's gain conditions (32) and (36)
+    /// ([`crate::gain_conditions`] does).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.vehicle.validate()?;
+        self.gains.validate()?;
+        self.limits.validate()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_defaults_are_valid() {
+        assert_eq!(ControllerConfig::default().validate(), Ok(()));
+    }
+
+    #[test]
+    fn an_error_names_the_path_value_and_range() {
+        let mut c = ControllerConfig::default();
+        c.gains.lambda[3] = -2.0;
+        let e = c.validate().unwrap_err();
+        assert_eq!((e.section, e.field, e.index), ("gains", "lambda", Some(3)));
+        assert_eq!(e.value, -2.0);
+        assert_eq!(e.expected, Expected::Positive(""));
+        let mut s = ShortText {
+            buf: [0; 128],
+            len: 0,
+        };
+        core::fmt::write(&mut s, format_args!("{e}")).unwrap();
+        assert_eq!(
+            s.as_str(),
+            "`gains.lambda[3]` = -2 is out of range: expected a finite number > 0"
+        );
+    }
+
+    #[test]
+    fn hover_must_lie_between_the_rotor_speed_limits() {
+        let mut c = ControllerConfig::default();
+        c.vehicle.omega_max = 500.0;
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.field, "omega_max");
+        assert!(matches!(e.expected, Expected::AboveHoverOmega(w) if w > 500.0));
+    }
+
+    /// A fixed buffer to format into (the crate has no allocator).
+    struct ShortText {
+        buf: [u8; 128],
+        len: usize,
+    }
+
+    impl ShortText {
+        fn as_str(&self) -> &str {
+            core::str::from_utf8(&self.buf[..self.len]).unwrap()
+        }
+    }
+
+    impl fmt::Write for ShortText {
+        fn write_str(&mut self, s: &str) -> fmt::Result {
+            let end = self.len + s.len();
+            if end > self.buf.len() {
+                return Err(fmt::Error);
+            }
+            self.buf[self.len..end].copy_from_slice(s.as_bytes());
+            self.len = end;
+            Ok(())
         }
     }
 }

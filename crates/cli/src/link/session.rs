@@ -382,8 +382,11 @@ impl Vehicle {
                 None
             }
             Action::SetParam { config, .. } => {
-                sim.controller_mut().set_config(*config);
-                None
+                // The link validated the configuration; the controller checks it again.
+                match sim.controller_mut().set_config(*config) {
+                    Ok(()) => None,
+                    Err(e) => Some(ActionResult::Failed(e.to_string())),
+                }
             }
         }
     }
