@@ -32,7 +32,9 @@
 //! - **crashed**: a touchdown faster than `vehicle.max_touchdown_speed`, or a tilt beyond 90°
 //!   (cos φ cos θ < 0, the thrust axis pointing below the horizon);
 //! - **diverged**: a NaN or infinite state or controller output, or a state past the bounds
-//!   [`DIVERGED_DISTANCE_M`], [`DIVERGED_SPEED_MPS`], [`DIVERGED_RATE_RADS`];
+//!   [`DIVERGED_DISTANCE_M`](crate::status::DIVERGED_DISTANCE_M),
+//!   [`DIVERGED_SPEED_MPS`](crate::status::DIVERGED_SPEED_MPS),
+//!   [`DIVERGED_RATE_RADS`](crate::status::DIVERGED_RATE_RADS);
 //! - **flyaway**: in GPS fixed or autonomous, a position error |p − p_ref| above
 //!   `sim.flyaway_distance_m` (20 m by default);
 //! - **io_error**: the log sink failed.
@@ -45,28 +47,24 @@
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use serde::{Serialize, Serializer};
+use serde::Serialize;
 use supertwist_control::{
     telemetry::{Events, ModeReason, Telemetry},
     Controller, Estimate, FlightMode, Inputs, Output, Sticks, Vec3,
 };
-use supertwist_model::{Plant, State, StepReport, Wind};
+use supertwist_model::{Plant, State, Wind};
 
 use crate::log::{LogRow, LogSink};
-use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::metrics::{Metrics, MetricsAccumulator, SwitchRecord};
 use crate::pilot::StickScript;
-use crate::scenario::Scenario;
+use crate::scenario::schema::Scenario;
 use crate::schedule::{due_step, ModeSchedule};
-use crate::sensors::{SensorModel, TrueState};
+use crate::sensors::{SensorModel, SensorSuite, TrueState};
+use crate::status::{check_state, RunStatus};
 
-/// A position farther than this from home is divergence, m.
-pub const DIVERGED_DISTANCE_M: f64 = 1.0e4;
-/// A speed above this is divergence, m/s (about 9 times the top speed of the default vehicle).
-pub const DIVERGED_SPEED_MPS: f64 = 100.0;
-/// An Euler-angle rate above this is divergence, rad/s (about 30 turns per second).
-pub const DIVERGED_RATE_RADS: f64 = 200.0;
-/// Largest number of switch records and of event records kept; later ones are counted only.
-pub const MAX_EVENTS: usize = 10_000;
+/// Largest number of switch records and of event records kept; later ones are counted only
+/// (the switch records are kept by the metrics, with the same bound).
+pub const MAX_EVENTS: usize = crate::metrics::MAX_RECORDS;
 /// The progress callback is called about this many times over a run.
 pub const PROGRESS_CALLS: u64 = 200;
 
@@ -87,113 +85,6 @@ impl Default for RunOptions<'_> {
             progress: None,
         }
     }
-}
-
-/// How a run ended.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
-pub enum RunStatus {
-    /// The run reached its duration.
-    Completed,
-    /// Ground impact above the touchdown limit, or a tilt beyond 90°.
-    Crashed {
-        /// Simulation time, s.
-        t_s: f64,
-        /// What happened.
-        cause: String,
-    },
-    /// A NaN or infinity, or a state past its bounds.
-    Diverged {
-        /// Simulation time, s.
-        t_s: f64,
-        /// What happened.
-        cause: String,
-    },
-    /// A position error above the flyaway distance in a position mode.
-    Flyaway {
-        /// Simulation time, s.
-        t_s: f64,
-        /// What happened.
-        cause: String,
-    },
-    /// The log sink failed.
-    IoError {
-        /// Simulation time, s.
-        t_s: f64,
-        /// The I/O error.
-        cause: String,
-    },
-    /// The scenario did not validate (only for scenarios built in code; parsed ones are
-    /// validated on parsing). Nothing was run.
-    Invalid {
-        /// Always 0.
-        t_s: f64,
-        /// The validation error.
-        cause: String,
-    },
-}
-
-impl RunStatus {
-    /// `completed`, `crashed`, `diverged`, `flyaway`, `io_error` or `invalid`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            RunStatus::Completed => "completed",
-            RunStatus::Crashed { .. } => "crashed",
-            RunStatus::Diverged { .. } => "diverged",
-            RunStatus::Flyaway { .. } => "flyaway",
-            RunStatus::IoError { .. } => "io_error",
-            RunStatus::Invalid { .. } => "invalid",
-        }
-    }
-
-    /// True for [`RunStatus::Completed`].
-    pub fn is_completed(&self) -> bool {
-        matches!(self, RunStatus::Completed)
-    }
-
-    /// Time and cause of a failure (`None` when completed).
-    pub fn failure(&self) -> Option<(f64, &str)> {
-        match self {
-            RunStatus::Completed => None,
-            RunStatus::Crashed { t_s, cause }
-            | RunStatus::Diverged { t_s, cause }
-            | RunStatus::Flyaway { t_s, cause }
-            | RunStatus::IoError { t_s, cause }
-            | RunStatus::Invalid { t_s, cause } => Some((*t_s, cause)),
-        }
-    }
-}
-
-impl std::fmt::Display for RunStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.failure() {
-            None => write!(f, "completed"),
-            Some((t, cause)) => write!(f, "{} at t = {t:.3} s: {cause}", self.name()),
-        }
-    }
-}
-
-fn mode_name<S: Serializer>(m: &FlightMode, s: S) -> Result<S::Ok, S::Error> {
-    s.serialize_str(m.name())
-}
-
-/// A change of the active mode, as the controller reported it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SwitchRecord {
-    /// Time of the controller update that switched, s.
-    pub t_s: f64,
-    /// Mode before.
-    #[serde(serialize_with = "mode_name")]
-    pub from: FlightMode,
-    /// Mode after.
-    #[serde(serialize_with = "mode_name")]
-    pub to: FlightMode,
-    /// Why (the controller's `ModeReason` text: "requested", "requires a position fix", ...).
-    pub reason: String,
-    /// Largest step-to-step |ΔU1| (N), |ΔU2|, |ΔU3|, |ΔU4| (N m) of the commanded U1..U4 in the
-    /// 50 ms from the switch: the same number as the switch's entry in the metrics (see
-    /// [`crate::metrics`]).
-    pub u_jump: [f64; 4],
 }
 
 /// Something that happened: a refused request, a waypoint reached, the mission completed, a
@@ -236,6 +127,16 @@ pub struct RunResult {
     pub metrics: Metrics,
 }
 
+impl SensorSuite {
+    /// The suite of a scenario: its `[sensors]`, seeded with `[sim] seed`, for its controller
+    /// step `dt_s · controller_every`. (Here, where scenario and sensors meet, so that the
+    /// sensor models need not know the scenario.)
+    pub fn for_scenario(scenario: &Scenario) -> Self {
+        let dt = scenario.sim.dt_s * scenario.sim.controller_every.max(1) as f64;
+        Self::new(&scenario.sensors, scenario.sim.seed, dt)
+    }
+}
+
 /// Runs `scenario` with perfect sensors ([`TrueState`]), streaming rows into `sink`.
 pub fn run(scenario: &Scenario, sink: &mut dyn LogSink, options: RunOptions) -> RunResult {
     run_with_sensors(scenario, &mut TrueState, sink, options)
@@ -260,106 +161,6 @@ pub fn initial_state(scenario: &Scenario) -> State {
     } else {
         State::landed_at(position, yaw)
     }
-}
-
-/// Status check of the state after a plant step. `mode` and `pos_ref` are the controller's
-/// latest.
-fn check_state(
-    s: &State,
-    report: &StepReport,
-    mode: FlightMode,
-    pos_ref: &[f64; 3],
-    scenario: &Scenario,
-) -> Option<(u8, String)> {
-    const CRASHED: u8 = 0;
-    const DIVERGED: u8 = 1;
-    const FLYAWAY: u8 = 2;
-    let vectors = [
-        ("position", &s.position),
-        ("velocity", &s.velocity),
-        ("euler", &s.euler),
-        ("euler_rate", &s.euler_rate),
-    ];
-    for (name, v) in vectors {
-        if !v.iter().all(|x| x.is_finite()) {
-            return Some((
-                DIVERGED,
-                format!("{name} is not finite: {:?}", v.as_slice()),
-            ));
-        }
-    }
-    if !s.rotor_speed.iter().all(|w| w.is_finite()) {
-        return Some((
-            DIVERGED,
-            format!("rotor speed is not finite: {:?}", s.rotor_speed),
-        ));
-    }
-    if let Some(td) = report.touchdown {
-        if td.crashed {
-            return Some((
-                CRASHED,
-                format!(
-                    "touchdown at {:.2} m/s, above the limit {:.2} m/s",
-                    td.speed_mps, scenario.vehicle.max_touchdown_speed
-                ),
-            ));
-        }
-    }
-    let tilt_cos = s.euler.x.cos() * s.euler.y.cos();
-    if tilt_cos < 0.0 {
-        return Some((
-            CRASHED,
-            format!(
-                "tilt beyond 90° (roll {:.1}°, pitch {:.1}°)",
-                s.euler.x.to_degrees(),
-                s.euler.y.to_degrees()
-            ),
-        ));
-    }
-    if s.position.norm() > DIVERGED_DISTANCE_M {
-        return Some((
-            DIVERGED,
-            format!(
-                "position {:.0} m from home, beyond {DIVERGED_DISTANCE_M} m",
-                s.position.norm()
-            ),
-        ));
-    }
-    if s.velocity.norm() > DIVERGED_SPEED_MPS {
-        return Some((
-            DIVERGED,
-            format!(
-                "speed {:.1} m/s, beyond {DIVERGED_SPEED_MPS} m/s",
-                s.velocity.norm()
-            ),
-        ));
-    }
-    if s.euler_rate.amax() > DIVERGED_RATE_RADS {
-        return Some((
-            DIVERGED,
-            format!(
-                "Euler-angle rate {:.1} rad/s, beyond {DIVERGED_RATE_RADS} rad/s",
-                s.euler_rate.amax()
-            ),
-        ));
-    }
-    if matches!(mode, FlightMode::GpsFixed | FlightMode::Autonomous) {
-        let e = ((s.position.x - pos_ref[0]).powi(2)
-            + (s.position.y - pos_ref[1]).powi(2)
-            + (s.position.z - pos_ref[2]).powi(2))
-        .sqrt();
-        if e > scenario.sim.flyaway_distance_m {
-            return Some((
-                FLYAWAY,
-                format!(
-                    "position error {e:.1} m in {}, above {} m",
-                    mode.name(),
-                    scenario.sim.flyaway_distance_m
-                ),
-            ));
-        }
-    }
-    None
 }
 
 fn fill_row(row: &mut LogRow, t: f64, plant: &Plant, out: &Output, wind: &Vector3<f64>) {
@@ -562,7 +363,7 @@ impl<'a> Simulation<'a> {
             steps_per_s: 0.0,
             rows_logged: 0,
             motor_force_limit_n: scenario.vehicle.max_rotor_force(),
-            switches: Vec::with_capacity(2 * scenario.modes.len() + 16),
+            switches: Vec::new(),
             events: Vec::with_capacity(64),
             records_dropped: 0,
             wind_intervals: scenario.wind_intervals(),
@@ -599,7 +400,8 @@ impl<'a> Simulation<'a> {
             .collect();
         let result = Self::empty_result(scenario);
         let metrics =
-            MetricsAccumulator::new(dt, result.motor_force_limit_n, &result.wind_intervals);
+            MetricsAccumulator::new(dt, result.motor_force_limit_n, &result.wind_intervals)
+                .with_switch_capacity(2 * scenario.modes.len() + 16);
         let mut s = Simulation {
             scenario,
             sensors,
@@ -696,9 +498,9 @@ impl<'a> Simulation<'a> {
         [self.wind.x, self.wind.y, self.wind.z]
     }
 
-    /// Switches recorded so far.
+    /// Switches recorded so far (kept by the metrics, which measure their U jumps).
     pub fn switches(&self) -> &[SwitchRecord] {
-        &self.result.switches
+        self.metrics.switch_records()
     }
 
     /// Events recorded so far.
@@ -716,7 +518,7 @@ impl<'a> Simulation<'a> {
         switches_sent: &mut usize,
         events_sent: &mut usize,
     ) -> std::io::Result<()> {
-        for s in self.result.switches.get(*switches_sent..).unwrap_or(&[]) {
+        for s in self.switches().get(*switches_sent..).unwrap_or(&[]) {
             let text = format!("mode {} -> {} ({})", s.from.name(), s.to.name(), s.reason);
             sink.event(s.t_s, &text)?;
             *switches_sent += 1;
@@ -775,15 +577,16 @@ impl<'a> Simulation<'a> {
         let report = self.plant.step(&cmd, self.dt);
         self.wind = report.wind;
         self.k += 1;
-        if let Some((kind, cause)) =
-            check_state(self.plant.state(), &report, mode, &pos_ref, self.scenario)
-        {
-            let t_s = self.time();
-            self.failed = Some(match kind {
-                0 => RunStatus::Crashed { t_s, cause },
-                1 => RunStatus::Diverged { t_s, cause },
-                _ => RunStatus::Flyaway { t_s, cause },
-            });
+        let t_s = self.time();
+        if let Some(status) = check_state(
+            t_s,
+            self.plant.state(),
+            &report,
+            mode,
+            &pos_ref,
+            self.scenario,
+        ) {
+            self.failed = Some(status);
         }
         self.update_and_observe();
         self.is_finished().then(|| self.status())
@@ -841,19 +644,7 @@ impl<'a> Simulation<'a> {
         let tel = &o.telemetry;
         let ev = &tel.events;
         if let Some((from, to, reason)) = ev.mode_changed {
-            // Filled in from the metrics at the end of the run.
-            let u_jump = [0.0; 4];
-            push(
-                &mut result.switches,
-                SwitchRecord {
-                    t_s: t,
-                    from,
-                    to,
-                    reason: reason.text().to_string(),
-                    u_jump,
-                },
-                &mut result.records_dropped,
-            );
+            self.metrics.controller_switch(t, from, to, reason.text());
         }
         if let Some((mode, reason)) = ev.refused {
             push(
@@ -924,18 +715,11 @@ impl<'a> Simulation<'a> {
         } else {
             0.0
         };
-        result.metrics = self.metrics.finish(result.steps_per_s);
-        for sw in &mut result.switches {
-            if let Some(m) = result
-                .metrics
-                .switches
-                .iter()
-                .find(|m| (m.t_s - sw.t_s).abs() < 0.5 * dt && m.to == sw.to)
-            {
-                sw.u_jump = m.u_jump;
-            }
-        }
-        result.records_dropped += result.metrics.records_dropped;
+        let (metrics, switches, switches_dropped) =
+            self.metrics.finish_with_switches(result.steps_per_s);
+        result.metrics = metrics;
+        result.switches = switches;
+        result.records_dropped += switches_dropped + result.metrics.records_dropped;
         result
     }
 }

@@ -23,11 +23,12 @@ pub mod pilot;
 pub mod scenario;
 pub mod schedule;
 pub mod sensors;
+pub mod status;
 
-pub use engine::{
-    run, run_with_sensors, EventRecord, RunOptions, RunResult, RunStatus, Simulation, SwitchRecord,
-};
+pub use engine::{run, run_with_sensors, EventRecord, RunOptions, RunResult, Simulation};
 pub use log::{CsvSink, LogRow, LogSink, MemorySink, NullSink};
-pub use metrics::Metrics;
+pub use metrics::{Metrics, SwitchRecord};
+pub use scenario::SensorsSection;
 pub use scenario::{Scenario, ScenarioError, FOREST_FIRE_TOML};
-pub use sensors::{Estimator, SensorModel, SensorSuite, SensorsSection, TrueState};
+pub use sensors::{SensorModel, SensorSuite, TrueState};
+pub use status::RunStatus;

@@ -19,6 +19,9 @@
 //!   before the switch). A short window rather than the single row of the switch, because a
 //!   controller may hold its output on the switching update and step on the next one; a
 //!   bumpless switch shows a jump no larger than the ordinary step-to-step variation.
+//! - **Switch records**: the switches as the controller reported them, with its reason
+//!   ([`MetricsAccumulator::controller_switch`]). The accumulator keeps them and gives each the
+//!   U jump of the row switch at the same instant into the same mode, as it measures it.
 //! - **GPS hold**: for each GPS-fixed segment, the held point is the position reference at the
 //!   first row at least [`HOLD_SETTLE_S`] (1.5 s) after entry; the deviation is the largest
 //!   |p(t) − held point| from then to the end of the segment. (A controller that captures the
@@ -56,6 +59,25 @@ pub const MAX_RECORDS: usize = 10_000;
 
 fn mode_name<S: Serializer>(m: &FlightMode, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(m.name())
+}
+
+/// A change of the active mode, as the controller reported it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SwitchRecord {
+    /// Time of the controller update that switched, s.
+    pub t_s: f64,
+    /// Mode before.
+    #[serde(serialize_with = "mode_name")]
+    pub from: FlightMode,
+    /// Mode after.
+    #[serde(serialize_with = "mode_name")]
+    pub to: FlightMode,
+    /// Why (the controller's `ModeReason` text: "requested", "requires a position fix", ...).
+    pub reason: String,
+    /// Largest step-to-step |ΔU1| (N), |ΔU2|, |ΔU3|, |ΔU4| (N m) of the commanded U1..U4 in the
+    /// 50 ms from the switch: the same number as the switch's entry in [`Metrics::switches`].
+    /// Final once the 50 ms are over (it grows while they last).
+    pub u_jump: [f64; 4],
 }
 
 /// One maximal stretch of rows in one mode.
@@ -231,6 +253,12 @@ pub struct MetricsAccumulator {
     hold_max: f64,
     wind: Vec<WindState>,
     saturated_rows: u64,
+    /// The controller's switch records, in order.
+    records: Vec<SwitchRecord>,
+    /// For each entry of `metrics.switches`, the index of its record in `records`, if any.
+    record_of_switch: Vec<Option<usize>>,
+    /// Switch records not kept because of [`MAX_RECORDS`].
+    records_dropped: u64,
 }
 
 impl MetricsAccumulator {
@@ -275,7 +303,38 @@ impl MetricsAccumulator {
                 })
                 .collect(),
             saturated_rows: 0,
+            records: Vec::with_capacity(64),
+            record_of_switch: Vec::with_capacity(64),
+            records_dropped: 0,
         }
+    }
+
+    /// The same accumulator with room for `n` switches reserved up front, so that recording
+    /// them allocates nothing during a run (the engine reserves for its mode schedule).
+    pub fn with_switch_capacity(mut self, n: usize) -> Self {
+        self.records.reserve(n);
+        self.record_of_switch.reserve(n);
+        self.metrics.switches.reserve(n);
+        self
+    }
+
+    /// Records a switch the controller reported at its update at `t_s` (s), before the row of
+    /// that instant is observed. At most [`MAX_RECORDS`] are kept; later ones are counted.
+    pub fn controller_switch(&mut self, t_s: f64, from: FlightMode, to: FlightMode, reason: &str) {
+        let record = SwitchRecord {
+            t_s,
+            from,
+            to,
+            reason: reason.to_string(),
+            u_jump: [0.0; 4],
+        };
+        Self::push_limited(&mut self.records, record, &mut self.records_dropped);
+    }
+
+    /// The controller's switch records so far (see [`SwitchRecord::u_jump`] for when their U
+    /// jump is final).
+    pub fn switch_records(&self) -> &[SwitchRecord] {
+        &self.records
     }
 
     /// The same accumulator with another wind-recovery threshold (m) than the acceptance one,
@@ -353,6 +412,16 @@ impl MetricsAccumulator {
                     altitude_deviation_m: 0.0,
                     u_jump: [0.0; 4],
                 };
+                if self.metrics.switches.len() < MAX_RECORDS {
+                    // The controller's record of this switch: same instant, same new mode.
+                    let n = self.records.len();
+                    let record = self
+                        .records
+                        .last()
+                        .filter(|r| (r.t_s - row.t).abs() < 0.5 * self.dt_s && r.to == row.mode)
+                        .map(|_| n - 1);
+                    self.record_of_switch.push(record);
+                }
                 Self::push_limited(
                     &mut self.metrics.switches,
                     sw,
@@ -390,7 +459,11 @@ impl MetricsAccumulator {
         {
             self.first_open_switch += 1;
         }
-        for sw in &mut switches[self.first_open_switch..] {
+        let open = self.first_open_switch;
+        for (sw, record) in switches[open..]
+            .iter_mut()
+            .zip(&self.record_of_switch[open..])
+        {
             if row.t <= sw.t_s + SWITCH_WINDOW_S {
                 let d = (row.pos[2] - sw.z_at_switch_m).abs();
                 if d > sw.altitude_deviation_m || d.is_nan() {
@@ -404,6 +477,9 @@ impl MetricsAccumulator {
                         if d > sw.u_jump[j] || d.is_nan() {
                             sw.u_jump[j] = d;
                         }
+                    }
+                    if let Some(r) = *record {
+                        self.records[r].u_jump = sw.u_jump;
                     }
                 }
             }
@@ -456,7 +532,13 @@ impl MetricsAccumulator {
     }
 
     /// The metrics so far, with `steps_per_s` set.
-    pub fn finish(mut self, steps_per_s: f64) -> Metrics {
+    pub fn finish(self, steps_per_s: f64) -> Metrics {
+        self.finish_with_switches(steps_per_s).0
+    }
+
+    /// The metrics so far, with `steps_per_s` set; the controller's switch records with their
+    /// U jumps; and how many switch records were not kept.
+    pub fn finish_with_switches(mut self, steps_per_s: f64) -> (Metrics, Vec<SwitchRecord>, u64) {
         let t_end = self.prev.map_or(0.0, |r| r.t);
         if self.prev.is_some() {
             self.close_segment(t_end);
@@ -508,7 +590,7 @@ impl MetricsAccumulator {
         } else {
             None
         };
-        self.metrics
+        (self.metrics, self.records, self.records_dropped)
     }
 }
 

@@ -10,7 +10,7 @@ use super::envelope::{Envelope, Grid, Trace};
 use super::sample::{variant, Variant};
 use crate::engine::{run_with_sensors, RunOptions, RunResult};
 use crate::log::{LogRow, LogSink};
-use crate::scenario::Scenario;
+use crate::scenario::schema::Scenario;
 use crate::sensors::SensorSuite;
 
 /// The per-run metrics of `campaign.csv`, in column order, with their meaning (see

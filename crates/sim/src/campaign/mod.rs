@@ -33,7 +33,7 @@ mod aggregate;
 mod envelope;
 mod exec;
 mod sample;
-mod spec;
+pub(crate) mod spec;
 
 pub use aggregate::{
     csv_header, merge, percentile, records_from_csv, records_to_csv, replay_command, shell_quote,

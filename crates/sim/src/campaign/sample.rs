@@ -6,7 +6,8 @@ use rand_distr::{Distribution, StandardNormal};
 use supertwist_model::WindComponent;
 
 use super::spec::{CampaignSection, Dist, NORMAL_TRUNCATION_SD};
-use crate::scenario::{Scenario, MAX_KEYFRAMES, MAX_WIND_COMPONENTS};
+use crate::scenario::limits::{MAX_KEYFRAMES, MAX_WIND_COMPONENTS};
+use crate::scenario::schema::Scenario;
 use crate::schedule::{ModeName, ModeRequest};
 
 /// MIL-F-8785C light-turbulence intensities at 10 m, m/s (the model crate's Dryden default):

@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::ScenarioError;
+use crate::scenario::error::ScenarioError;
 use crate::schedule::ModeName;
 
 /// Largest number of runs of one campaign (a record is a few hundred bytes; a million is a few

@@ -8,7 +8,7 @@
 use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 
-use super::{MissionItemSpec, Scenario};
+use super::schema::{MissionItemSpec, Scenario};
 use crate::pilot::StickKeyframe;
 use crate::schedule::ModeRequest;
 

@@ -15,7 +15,9 @@ use std::ops::Range;
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
-use super::{clip, spans, Scenario, ScenarioError};
+use super::error::{clip, ScenarioError};
+use super::schema::Scenario;
+use super::spans;
 
 /// A value whose shape the scenario does not take in.
 struct Mismatch {
