@@ -504,6 +504,21 @@ mod tests {
         assert!(matches!(e.expected, Expected::AboveHoverOmega(w) if w > 500.0));
     }
 
+    #[test]
+    fn set_config_refuses_an_invalid_config_and_keeps_the_one_in_force() {
+        let mut ctl =
+            crate::Controller::new(ControllerConfig::default(), crate::FlightMode::Manual);
+        let mut bad = ControllerConfig::default();
+        bad.limits.min_tilt_cos = 0.0;
+        let e = ctl.set_config(bad).unwrap_err();
+        assert_eq!((e.section, e.field), ("limits", "min_tilt_cos"));
+        assert_eq!(*ctl.config(), ControllerConfig::default());
+        let mut good = ControllerConfig::default();
+        good.gains.lambda[0] = 12.0;
+        assert_eq!(ctl.set_config(good), Ok(()));
+        assert_eq!(*ctl.config(), good);
+    }
+
     /// A fixed buffer to format into (the crate has no allocator).
     struct ShortText {
         buf: [u8; 128],

@@ -694,6 +694,34 @@ mod tests {
     }
 
     #[test]
+    fn a_controller_switch_record_takes_the_u_jump_of_the_row_switch_at_its_instant() {
+        let mut acc = MetricsAccumulator::new(DT, 7.3, &[]);
+        for k in 0..=100 {
+            let t = k as f64 * DT;
+            let mode = if k < 50 {
+                FlightMode::Autonomous
+            } else {
+                FlightMode::GpsFixed
+            };
+            if k == 50 {
+                acc.controller_switch(t, FlightMode::Autonomous, mode, "requested");
+            }
+            let mut r = row(t, mode, [0.0, 0.0, 1.0], [0.0, 0.0, 1.0]);
+            // U1 steps by 0.2 N at the switch and by 0.05 N one row later.
+            r.u[0] = 12.0 + if k >= 50 { 0.2 } else { 0.0 } + if k >= 51 { 0.05 } else { 0.0 };
+            acc.observe(&r);
+        }
+        // A record at an instant with no row switch keeps a zero jump.
+        acc.controller_switch(1.0, FlightMode::GpsFixed, FlightMode::Altitude, "requested");
+        let (m, records, dropped) = acc.finish_with_switches(1.0);
+        assert_eq!((records.len(), m.switches.len(), dropped), (2, 1, 0));
+        assert_eq!(records[0].u_jump, m.switches[0].u_jump);
+        assert!((records[0].u_jump[0] - 0.2).abs() < 1e-9, "{records:?}");
+        assert_eq!(records[0].reason, "requested");
+        assert_eq!(records[1].u_jump, [0.0; 4]);
+    }
+
+    #[test]
     fn gps_hold_measures_from_the_reference_after_one_and_a_half_seconds() {
         // Enters GPS fixed at 2 s moving; 0.5 m overshoot until 3.4 s, then 0.05 m off.
         let m = run(8.0, &[], |t| {
