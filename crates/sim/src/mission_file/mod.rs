@@ -25,9 +25,9 @@
 //! - A home given by the caller (the scenario's) wins over the file's.
 //! - A scenario reads a mission file with `Scenario::set_mission_from_file` (its
 //!   `[mission] file = "…"`, relative to the scenario file, and `supertwist run --mission`).
-//! - At most [`MAX_MISSION_ITEMS`](supertwist_control::MAX_MISSION_ITEMS) items, files of at most [`MAX_FILE_BYTES`] bytes, targets at
-//!   most [`MAX_DISTANCE_FROM_HOME_M`] from home horizontally and within
-//!   [`MIN_LOCAL_Z_M`]..[`MAX_LOCAL_Z_M`] vertically.
+//! - At most [`MAX_MISSION_ITEMS`](supertwist_control::MAX_MISSION_ITEMS) items, files of at
+//!   most [`MAX_FILE_BYTES`] bytes, targets at most [`MAX_DISTANCE_FROM_HOME_M`] from home
+//!   horizontally and within [`MIN_LOCAL_Z_M`]..[`MAX_LOCAL_Z_M`] vertically.
 //! - Autocontinue = 0 is accepted and ignored (the mission always continues).
 
 // `Real` is f64 by default and f32 with control's `f32` feature: the casts are needed there.
