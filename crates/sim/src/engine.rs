@@ -527,6 +527,8 @@ pub struct Simulation<'a> {
     mode_request: Option<FlightMode>,
     sticks: Option<Sticks>,
     wall: Instant,
+    /// The inputs of the latest controller update (for [`Simulation::controller_inputs`]).
+    inputs: Option<Inputs>,
 }
 
 impl<'a> Simulation<'a> {
@@ -624,6 +626,7 @@ impl<'a> Simulation<'a> {
             mode_request: None,
             sticks: None,
             wall,
+            inputs: None,
         };
         s.update_and_observe();
         Ok(s)
@@ -746,6 +749,20 @@ impl<'a> Simulation<'a> {
         self.sticks
     }
 
+    /// The inputs of the latest controller update (estimate, sticks, mode request, dt), exactly
+    /// as the controller got them; `None` only if the run failed before its first update.
+    pub fn controller_inputs(&self) -> Option<&Inputs> {
+        self.inputs.as_ref()
+    }
+
+    /// Replaces the rotor-speed commands (rad/s) the plant is driven with from the next
+    /// [`Simulation::step`] on, until the controller's next update: for processor-in-the-loop
+    /// runs, where another controller, fed [`Simulation::controller_inputs`], flies the plant.
+    /// The controller's telemetry (and so the log's U, σ and references) stays its own.
+    pub fn set_rotor_speed_cmd(&mut self, cmd: [f64; 4]) {
+        self.out.rotor_speed_cmd = cmd;
+    }
+
     /// True once the run has ended: the last step was reached or the run failed (crash,
     /// divergence, flyaway, [`Simulation::stop`]). The current row is then the run's last.
     pub fn is_finished(&self) -> bool {
@@ -832,12 +849,14 @@ impl<'a> Simulation<'a> {
             Some(s) => s,
             None => self.script.at(t),
         };
-        let o = self.controller.update(&Inputs {
+        let inputs = Inputs {
             estimate: self.estimate,
             sticks,
             mode_request: request.map(|r| r.0),
             dt: self.dt_ctrl,
-        });
+        };
+        self.inputs = Some(inputs);
+        let o = self.controller.update(&inputs);
         let tel = &o.telemetry;
         let ev = &tel.events;
         if let Some((from, to, reason)) = ev.mode_changed {
