@@ -12,7 +12,8 @@
 //! - [`check_gains`]: `supertwist check-gains` (conditions 32 and 36, margins, verdict);
 //! - [`link`]: the MAVLink 2 vehicle endpoint and `supertwist link` ([`link::session`]);
 //! - [`ulog`]: PX4 ULog `log.ulg` for Flight Review, PlotJuggler and pyulog;
-//! - [`campaign`]: `supertwist campaign` and `campaign merge` (Monte-Carlo campaigns).
+//! - [`campaign`]: `supertwist campaign` and `campaign merge` (Monte-Carlo campaigns);
+//! - [`pil`]: `supertwist pil`, processor in the loop on an emulated STM32F405.
 //!
 //! [`frames`] (ENU ↔ NED, geodetic ↔ local) and [`mission_file`] (`.plan`, `QGC WPL 110`) live in
 //! the sim crate, so that a scenario's `mission.file` can be read there; they are re-exported
@@ -27,6 +28,7 @@ pub mod figures;
 pub mod link;
 pub mod output;
 pub mod perturbation;
+pub mod pil;
 pub mod report;
 pub mod run;
 pub mod tee;

@@ -107,6 +107,50 @@ enum Command {
     )]
     #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Campaign(CampaignCmd),
+    /// Processor in the loop: fly a scenario with the controller running as firmware on an
+    /// emulated STM32F405 (QEMU netduinoplus2), in lock step, with every output of `run`.
+    #[command(
+        long_about = "Fly a scenario (default: the built-in forest-fire mission) with the \
+        controller running as firmware on an emulated STM32F405: qemu-system-arm -M \
+        netduinoplus2 -icount, its USART1 on a pipe. Each controller update is one frame to the \
+        firmware and one back; the plant steps with the firmware's rotor commands. The host f32 \
+        twin (the same firmware code built for this machine) gets the same frames.\n\n\
+        Writes the outputs of `supertwist run`, and in summary.json a `pil` object: \
+        instructions per update (median, max), stack high-water, flash and RAM, the largest \
+        rotor-command difference to the host f32 twin, and the lock-step wall time.\n\n\
+        Builds nothing: build the firmware and the twin first (README, Embedded)."
+    )]
+    Pil(PilCmd),
+}
+
+#[derive(Args, Debug)]
+struct PilCmd {
+    /// Scenario file (TOML). Default: the built-in forest-fire mission.
+    scenario: Option<PathBuf>,
+    /// Output directory. Default: out/<scenario name>-pil/.
+    #[arg(long, short, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// The firmware ELF. Default: firmware/target/thumbv7em-none-eabihf/release/supertwist-fw
+    /// under the repository.
+    #[arg(long, value_name = "ELF")]
+    firmware: Option<PathBuf>,
+    /// The host f32 twin. Default: firmware/target/release/supertwist-host-f32 under the
+    /// repository.
+    #[arg(long, value_name = "FILE")]
+    host_f32: Option<PathBuf>,
+    /// The QEMU binary.
+    #[arg(long, value_name = "FILE", default_value = "qemu-system-arm")]
+    qemu: PathBuf,
+    /// Write one log row every N plant steps (the last instant is always written).
+    #[arg(long, value_name = "N", default_value_t = 1,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    log_every: u64,
+    /// Write into a non-empty directory that supertwist did not create.
+    #[arg(long)]
+    force: bool,
+    /// No progress bar (the final line is still printed).
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Args, Debug)]
@@ -327,6 +371,7 @@ fn main() -> ExitCode {
         Command::Scenario(c) => cmd_scenario(c).map(|()| ExitCode::SUCCESS),
         Command::Link(c) => cmd_link(c),
         Command::Campaign(c) => cmd_campaign(c),
+        Command::Pil(c) => cmd_pil(c),
     };
     match r {
         Ok(code) => code,
@@ -334,6 +379,46 @@ fn main() -> ExitCode {
             eprintln!("supertwist: error: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+fn cmd_pil(c: PilCmd) -> Result<ExitCode> {
+    let loaded = load_scenario(c.scenario.as_deref())?;
+    let log_every = usize::try_from(c.log_every).context("--log-every is too large")?;
+    let out = c.out.unwrap_or_else(|| {
+        std::path::Path::new("out").join(format!("{}-pil", loaded.scenario.name))
+    });
+    let outcome = supertwist_cli::pil::pil(
+        &loaded,
+        &supertwist_cli::pil::PilArgs {
+            run: RunArgs {
+                out: Some(out),
+                log_every,
+                force: c.force,
+                progress: !c.quiet,
+            },
+            firmware: c.firmware,
+            host_f32: c.host_f32,
+            qemu: c.qemu,
+        },
+    )?;
+    let r = &outcome.result;
+    let line = format!(
+        "{name} (processor in the loop): {status}; {steps} steps ({t:.1} s simulated) in \
+         {wall:.2} s; report: {report}",
+        name = loaded.scenario.name,
+        status = r.status,
+        steps = r.steps,
+        t = r.end_time_s,
+        wall = r.wall_s,
+        report = outcome.out_dir.join("report.html").display(),
+    );
+    if r.status.is_completed() {
+        println!("{line}");
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!("supertwist: flight did not complete: {line}");
+        Ok(ExitCode::from(EXIT_FLIGHT_FAILED))
     }
 }
 

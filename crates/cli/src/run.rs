@@ -130,6 +130,32 @@ pub fn default_out_dir(scenario: &Scenario) -> PathBuf {
 /// Runs the scenario and writes every output. Returns an error only for I/O and drawing
 /// failures; a flight that did not complete is an `Ok` outcome with that status.
 pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
+    run_flown_by(loaded, args, |scenario, sink, options| {
+        // The scenario's [sensors] (perfect by default), seeded from [sim] seed.
+        let result = supertwist_sim::run_with_sensors(
+            scenario,
+            &mut supertwist_sim::SensorSuite::for_scenario(scenario),
+            sink,
+            options,
+        );
+        Ok((result, Vec::new()))
+    })
+}
+
+/// What a flight flown for [`run_flown_by`] gives back: the engine's result and extra
+/// `summary.json` entries (name, value).
+pub type Flown = (RunResult, Vec<(String, Value)>);
+
+/// As [`run`], with the flight flown by `fly` (`supertwist pil` flies it in lock step with the
+/// firmware); every output is the same, and `fly`'s extra entries are added to `summary.json`.
+///
+/// `fly` gets the scenario, the log sink (every row goes to it; it decimates) and the run
+/// options (the progress callback).
+pub fn run_flown_by(
+    loaded: &LoadedScenario,
+    args: &RunArgs,
+    fly: impl FnOnce(&Scenario, &mut dyn LogSink, RunOptions) -> Result<Flown>,
+) -> Result<RunOutcome> {
     let start = Instant::now();
     let scenario = &loaded.scenario;
     let out_path = args
@@ -166,10 +192,8 @@ pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
     );
     let mut progress = Progress::new(args.progress, &scenario.name);
     let mut on_progress = |t: f64, d: f64| progress.update(t, d);
-    // The scenario's [sensors] (perfect by default), seeded from [sim] seed.
-    let result = supertwist_sim::run_with_sensors(
+    let flown = fly(
         scenario,
-        &mut supertwist_sim::SensorSuite::for_scenario(scenario),
         &mut tee,
         RunOptions {
             log_every: 1,
@@ -177,6 +201,7 @@ pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
         },
     );
     progress.finish();
+    let (result, extra) = flown?;
     tee.finish()
         .with_context(|| format!("cannot write {}", log_path.display()))?;
     let log_rows = tee.rows_forwarded();
@@ -211,6 +236,9 @@ pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
     out.write("scenario.toml", scenario.to_toml_string().as_bytes())?;
 
     let mut summary = summary_json(&result, loaded, args.log_every, log_rows)?;
+    for (name, value) in extra {
+        summary[name] = value;
+    }
     let page = report::render(&ReportInput {
         scenario: &scenario.name,
         origin: &loaded.origin,
