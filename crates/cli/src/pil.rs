@@ -119,7 +119,8 @@ fn locate(path: Option<&Path>, default: &str, what: &str, build: &str) -> Result
             p.display()
         );
     }
-    Ok(p)
+    // Shown in summary.json: without the `crates/cli/../..` of the default.
+    Ok(p.canonicalize().unwrap_or(p))
 }
 
 /// The firmware ELF `pil` would use.
