@@ -507,10 +507,10 @@ fn exchange(
     m.exchange_us.push(t0.elapsed().as_secs_f64() * 1e6);
     let host = sim.last_command().rotor_speed_cmd;
     let host_mode = sim.telemetry().mode;
-    for r in 0..4 {
+    for (r, host_r) in host.iter().enumerate() {
         let d = (a.rotor_speed_cmd[r] as f64 - b.rotor_speed_cmd[r] as f64).abs();
         m.max_diff_twin = m.max_diff_twin.max(d);
-        let d = (a.rotor_speed_cmd[r] as f64 - host[r]).abs();
+        let d = (a.rotor_speed_cmd[r] as f64 - host_r).abs();
         m.max_diff_f64 = m.max_diff_f64.max(d);
     }
     if a.mode != host_mode.number() {
