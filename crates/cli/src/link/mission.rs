@@ -1,17 +1,36 @@
-//! The MAVLink mission protocol's data side: wire items (MISSION_ITEM_INT, MISSION_ITEM) ↔
-//! [`RawItem`], and the state of an upload in progress. The protocol logic (requests, retries,
-//! acks) is in [`crate::link::Link`].
+//! The MAVLink mission protocol, vehicle side: wire items (MISSION_ITEM_INT, MISSION_ITEM) ↔
+//! [`RawItem`], and the upload/download state machine ([`MissionProtocol`]: MISSION_COUNT,
+//! item requests with retries and timeouts, MISSION_ACK, downloads, MISSION_CLEAR_ALL).
+//!
+//! The state machine knows nothing of the link's queues: each call appends [`Effect`]s (a
+//! message to send, a warning for the pilot, a mission for the engine, a counter to bump) that
+//! [`crate::link::Link`] applies in order.
 //!
 //! Wire encodings (MAVLink's definitions): in MISSION_ITEM_INT, x/y are degrees × 10⁷ in global
 //! frames and metres × 10⁴ in local frames; in MISSION_ITEM they are plain floats (degrees or
 //! metres). A mission is stored as the [`RawItem`]s received, so that a download returns exactly
 //! what was uploaded.
 
-use mavlink::dialects::common::{
-    MavCmd, MavFrame, MavMissionResult, MavMissionType, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA,
-};
+// The legacy MISSION_ITEM and MISSION_REQUEST are deprecated in the MAVLink XML but still sent
+// by pymavlink helpers and older ground stations: this vehicle accepts them on purpose.
+#![allow(deprecated)]
+// `Real` is f64 by default and f32 with control's `f32` feature: the casts are needed there.
+#![allow(clippy::unnecessary_cast)]
 
-use crate::mission_file::{ProblemKind, RawItem};
+use mavlink::{
+    dialects::common::{
+        MavCmd, MavFrame, MavMessage, MavMissionResult, MavMissionType, MISSION_ACK_DATA,
+        MISSION_COUNT_DATA, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA, MISSION_REQUEST_DATA,
+        MISSION_REQUEST_INT_DATA,
+    },
+    MessageData,
+};
+use supertwist_control::{ItemKind, MissionItem, MAX_MISSION_ITEMS};
+
+use crate::{
+    frames::LocalFrame,
+    mission_file::{self, ProblemKind, RawItem},
+};
 
 fn is_global(frame: u8) -> bool {
     matches!(frame, 0 | 3 | 5 | 6 | 10 | 11)
@@ -168,28 +187,405 @@ pub fn mission_result(kind: ProblemKind) -> MavMissionResult {
     }
 }
 
+/// MISSION_ACK to `to` with `result` for mission type `t`.
+pub fn ack(to: (u8, u8), result: MavMissionResult, t: MavMissionType) -> MavMessage {
+    MavMessage::MISSION_ACK(MISSION_ACK_DATA {
+        target_system: to.0,
+        target_component: to.1,
+        mavtype: result,
+        mission_type: t,
+        opaque_id: 0,
+    })
+}
+
+/// MISSION_ACK for the mission (not fence, not rally) type.
+fn mission_ack(to: (u8, u8), result: MavMissionResult) -> MavMessage {
+    ack(to, result, MavMissionType::MAV_MISSION_TYPE_MISSION)
+}
+
+/// Whether `msgid` is one of the mission item messages (MISSION_ITEM_INT, MISSION_ITEM).
+pub fn is_item_message(msgid: u32) -> bool {
+    msgid == MISSION_ITEM_INT_DATA::ID || msgid == MISSION_ITEM_DATA::ID
+}
+
+/// What the protocol asks of the link, in the order it must happen.
+// Effects live only between a call and its application, in a buffer the link reuses: boxing the
+// message would allocate once per message sent instead.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug, PartialEq)]
+pub enum Effect {
+    /// Send this message.
+    Send(MavMessage),
+    /// Tell the pilot (STATUSTEXT, severity warning).
+    Warn(String),
+    /// An upload failed or was cancelled (counted in `LinkStats::mission_failures`).
+    Failed,
+    /// A message outside the protocol (counted in `LinkStats::ignored`).
+    Ignored,
+    /// A complete, validated upload: hand `items` to the engine and, once it accepts them,
+    /// store `raw` and acknowledge `to`.
+    Commit {
+        /// The ground station to acknowledge.
+        to: (u8, u8),
+        /// The mission, local ENU about home.
+        items: Vec<MissionItem>,
+        /// The items as received, for later downloads.
+        raw: Vec<RawItem>,
+    },
+    /// Clear the mission (MISSION_CLEAR_ALL or an upload of 0 items); acknowledge `to` once the
+    /// engine accepts.
+    Clear {
+        /// The ground station to acknowledge.
+        to: (u8, u8),
+    },
+}
+
+/// What a mission message is handled against: simulated time, the local frame, the active item.
+#[derive(Clone, Copy, Debug)]
+pub struct Context<'a> {
+    /// Simulated time, s.
+    pub now_s: f64,
+    /// The frame uploaded items are converted into (ENU about home).
+    pub local: &'a LocalFrame,
+    /// The active item, marked `current` in downloads.
+    pub current: u16,
+}
+
 /// An upload (ground station → vehicle) in progress.
 #[derive(Clone, Debug)]
-pub(crate) struct Upload {
+struct Upload {
     /// The ground station's system and component.
-    pub partner: (u8, u8),
+    partner: (u8, u8),
     /// Items announced by MISSION_COUNT.
-    pub count: u16,
+    count: u16,
     /// Items received so far (the next one wanted is `raw.len()`).
-    pub raw: Vec<RawItem>,
+    raw: Vec<RawItem>,
     /// Converted items so far.
-    pub items: Vec<supertwist_control::MissionItem>,
+    items: Vec<MissionItem>,
     /// When the current request times out, s of simulated time.
-    pub deadline_s: f64,
+    deadline_s: f64,
     /// Requests re-sent for the current item.
-    pub retries: u32,
+    retries: u32,
     /// Ask with MISSION_REQUEST_INT (true) or the legacy MISSION_REQUEST.
-    pub use_int: bool,
+    use_int: bool,
 }
 
 impl Upload {
-    pub(crate) fn next_seq(&self) -> u16 {
+    fn next_seq(&self) -> u16 {
         self.raw.len() as u16
+    }
+
+    fn request(&self) -> MavMessage {
+        let (seq, to) = (self.next_seq(), self.partner);
+        let mission_type = MavMissionType::MAV_MISSION_TYPE_MISSION;
+        if self.use_int {
+            MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+                seq,
+                target_system: to.0,
+                target_component: to.1,
+                mission_type,
+            })
+        } else {
+            MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
+                seq,
+                target_system: to.0,
+                target_component: to.1,
+                mission_type,
+            })
+        }
+    }
+}
+
+/// The vehicle side of the mission protocol: the stored mission (as downloaded) and the upload
+/// in progress, if any.
+#[derive(Clone, Debug)]
+pub struct MissionProtocol {
+    stored: Vec<RawItem>,
+    upload: Option<Upload>,
+    retry_s: f64,
+    max_retries: u32,
+}
+
+impl MissionProtocol {
+    /// No mission; an item request is sent again after `retry_s` (s of simulated time), at
+    /// most `max_retries` times before the upload is cancelled.
+    pub fn new(retry_s: f64, max_retries: u32) -> Self {
+        Self {
+            stored: Vec::new(),
+            upload: None,
+            retry_s,
+            max_retries,
+        }
+    }
+
+    /// The mission as a ground station downloads it.
+    pub fn stored(&self) -> &[RawItem] {
+        &self.stored
+    }
+
+    /// Replaces the stored mission (at most [`MAX_MISSION_ITEMS`] are kept).
+    pub fn store(&mut self, raw: &[RawItem]) {
+        self.stored = raw.iter().take(MAX_MISSION_ITEMS).copied().collect();
+    }
+
+    /// Replaces the stored mission with an accepted upload.
+    pub fn commit(&mut self, raw: Vec<RawItem>) {
+        self.stored = raw;
+    }
+
+    /// Handles one mission message from `from` (MISSION_COUNT, MISSION_ITEM(_INT),
+    /// MISSION_REQUEST_LIST, MISSION_REQUEST(_INT), MISSION_ACK, MISSION_CLEAR_ALL; any other
+    /// message is [`Effect::Ignored`]).
+    pub fn handle(
+        &mut self,
+        cx: Context<'_>,
+        from: (u8, u8),
+        msg: MavMessage,
+        out: &mut Vec<Effect>,
+    ) {
+        match msg {
+            MavMessage::MISSION_COUNT(d) => self.on_count(cx, from, d.count, d.mission_type, out),
+            MavMessage::MISSION_ITEM_INT(d) => {
+                let raw = raw_from_item_int(&d);
+                self.on_item(cx, from, d.seq, raw, d.mission_type, out);
+            }
+            MavMessage::MISSION_ITEM(d) => {
+                let raw = raw_from_item(&d);
+                self.on_item(cx, from, d.seq, raw, d.mission_type, out);
+            }
+            MavMessage::MISSION_REQUEST_LIST(d) => {
+                let count = if d.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
+                    self.stored.len() as u16
+                } else {
+                    0 // no fence, no rally points
+                };
+                out.push(Effect::Send(MavMessage::MISSION_COUNT(
+                    MISSION_COUNT_DATA {
+                        count,
+                        target_system: from.0,
+                        target_component: from.1,
+                        mission_type: d.mission_type,
+                        opaque_id: 0,
+                    },
+                )));
+            }
+            MavMessage::MISSION_REQUEST_INT(d) => {
+                self.on_request(cx, from, d.seq, d.mission_type, true, out)
+            }
+            MavMessage::MISSION_REQUEST(d) => {
+                self.on_request(cx, from, d.seq, d.mission_type, false, out)
+            }
+            MavMessage::MISSION_ACK(d) => {
+                if self.is_uploading_from(from)
+                    && d.mavtype != MavMissionResult::MAV_MISSION_ACCEPTED
+                {
+                    // The ground station cancelled its upload.
+                    self.upload = None;
+                    out.push(Effect::Failed);
+                }
+            }
+            MavMessage::MISSION_CLEAR_ALL(d) => {
+                if matches!(
+                    d.mission_type,
+                    MavMissionType::MAV_MISSION_TYPE_MISSION | MavMissionType::MAV_MISSION_TYPE_ALL
+                ) {
+                    out.push(Effect::Clear { to: from });
+                } else {
+                    out.push(Effect::Send(ack(
+                        from,
+                        MavMissionResult::MAV_MISSION_ACCEPTED,
+                        d.mission_type,
+                    )));
+                }
+            }
+            _ => out.push(Effect::Ignored),
+        }
+    }
+
+    /// A mission item from `from` that could not even be parsed (a command or frame outside
+    /// the dialect): fails that partner's upload now rather than let it time out.
+    pub fn unparsable_item(&mut self, from: (u8, u8), out: &mut Vec<Effect>) {
+        if let Some(up) = self.upload.take_if(|u| u.partner == from) {
+            out.push(Effect::Failed);
+            out.push(Effect::Send(mission_ack(
+                from,
+                MavMissionResult::MAV_MISSION_ERROR,
+            )));
+            out.push(Effect::Warn(format!(
+                "mission item {}: unknown command or frame",
+                up.next_seq()
+            )));
+        }
+    }
+
+    /// Runs the upload's retry and timeout at simulated time `now_s`.
+    pub fn tick(&mut self, now_s: f64, out: &mut Vec<Effect>) {
+        let Some(up) = self.upload.as_mut() else {
+            return;
+        };
+        if now_s < up.deadline_s {
+            return;
+        }
+        if up.retries < self.max_retries {
+            up.retries += 1;
+            up.deadline_s = now_s + self.retry_s;
+            out.push(Effect::Send(up.request()));
+        } else {
+            let (to, seq) = (up.partner, up.next_seq());
+            self.upload = None;
+            out.push(Effect::Failed);
+            out.push(Effect::Send(mission_ack(
+                to,
+                MavMissionResult::MAV_MISSION_OPERATION_CANCELLED,
+            )));
+            out.push(Effect::Warn(format!(
+                "mission upload timed out waiting for item {seq}"
+            )));
+        }
+    }
+
+    fn is_uploading_from(&self, from: (u8, u8)) -> bool {
+        self.upload.as_ref().is_some_and(|u| u.partner == from)
+    }
+
+    fn on_count(
+        &mut self,
+        cx: Context<'_>,
+        from: (u8, u8),
+        count: u16,
+        mission_type: MavMissionType,
+        out: &mut Vec<Effect>,
+    ) {
+        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+            out.push(Effect::Send(ack(
+                from,
+                MavMissionResult::MAV_MISSION_UNSUPPORTED,
+                mission_type,
+            )));
+            return;
+        }
+        if self.upload.as_ref().is_some_and(|u| u.partner != from) {
+            // Busy with another ground station's upload.
+            out.push(Effect::Send(mission_ack(
+                from,
+                MavMissionResult::MAV_MISSION_DENIED,
+            )));
+            return;
+        }
+        if count as usize > MAX_MISSION_ITEMS {
+            self.upload = None;
+            out.push(Effect::Failed);
+            out.push(Effect::Send(mission_ack(
+                from,
+                MavMissionResult::MAV_MISSION_NO_SPACE,
+            )));
+            out.push(Effect::Warn(format!(
+                "mission of {count} items refused: at most {MAX_MISSION_ITEMS}"
+            )));
+            return;
+        }
+        if count == 0 {
+            self.upload = None;
+            out.push(Effect::Clear { to: from });
+            return;
+        }
+        let up = Upload {
+            partner: from,
+            count,
+            raw: Vec::with_capacity(count as usize),
+            items: Vec::with_capacity(count as usize),
+            deadline_s: cx.now_s + self.retry_s,
+            retries: 0,
+            use_int: true,
+        };
+        out.push(Effect::Send(up.request()));
+        self.upload = Some(up);
+    }
+
+    fn on_item(
+        &mut self,
+        cx: Context<'_>,
+        from: (u8, u8),
+        seq: u16,
+        raw: RawItem,
+        mission_type: MavMissionType,
+        out: &mut Vec<Effect>,
+    ) {
+        let Some(up) = self.upload.as_mut().filter(|u| u.partner == from) else {
+            out.push(Effect::Ignored);
+            return;
+        };
+        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+            out.push(Effect::Ignored);
+            return;
+        }
+        let next = up.next_seq();
+        if seq != next {
+            // A duplicate (our request was repeated) or a skipped item: ask for the one wanted.
+            if seq > next {
+                out.push(Effect::Send(up.request()));
+            }
+            return;
+        }
+        let prev_xy = match up.items.last() {
+            Some(i) if i.kind != ItemKind::ReturnToLaunch => [i.target.x as f64, i.target.y as f64],
+            _ => [0.0, 0.0],
+        };
+        match mission_file::item_from_raw(&raw, cx.local, prev_xy) {
+            Err(problem) => {
+                self.upload = None;
+                out.push(Effect::Failed);
+                out.push(Effect::Send(mission_ack(
+                    from,
+                    mission_result(problem.kind),
+                )));
+                out.push(Effect::Warn(format!("mission item {seq}: {problem}")));
+            }
+            Ok(item) => {
+                up.raw.push(raw);
+                up.items.push(item);
+                up.retries = 0;
+                up.deadline_s = cx.now_s + self.retry_s;
+                if up.raw.len() == up.count as usize {
+                    let up = self.upload.take().expect("upload in progress");
+                    out.push(Effect::Commit {
+                        to: from,
+                        items: up.items,
+                        raw: up.raw,
+                    });
+                } else {
+                    out.push(Effect::Send(up.request()));
+                }
+            }
+        }
+    }
+
+    fn on_request(
+        &mut self,
+        cx: Context<'_>,
+        from: (u8, u8),
+        seq: u16,
+        mission_type: MavMissionType,
+        int: bool,
+        out: &mut Vec<Effect>,
+    ) {
+        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION
+            || seq as usize >= self.stored.len()
+        {
+            out.push(Effect::Send(ack(
+                from,
+                MavMissionResult::MAV_MISSION_INVALID_SEQUENCE,
+                mission_type,
+            )));
+            return;
+        }
+        let raw = self.stored[seq as usize];
+        let current = seq == cx.current;
+        out.push(Effect::Send(if int {
+            MavMessage::MISSION_ITEM_INT(item_int(&raw, seq, from, current))
+        } else {
+            MavMessage::MISSION_ITEM(item_float(&raw, seq, from, current))
+        }));
     }
 }
 

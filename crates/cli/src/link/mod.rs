@@ -38,7 +38,9 @@
 // `Real` is f64 by default and f32 with control's `f32` feature: the casts are needed there.
 #![allow(clippy::unnecessary_cast)]
 
+mod action;
 pub mod codec;
+mod commands;
 pub mod mission;
 pub mod params;
 pub mod session;
@@ -52,177 +54,28 @@ use std::collections::VecDeque;
 
 use mavlink::{
     dialects::common::{
-        MavCmd, MavFrame, MavMessage, MavMissionResult, MavMissionType, MavModeFlag, MavParamType,
-        MavProtocolCapability, MavResult, MavType, AUTOPILOT_VERSION_DATA, COMMAND_ACK_DATA,
-        MISSION_ACK_DATA, MISSION_COUNT_DATA, MISSION_ITEM_REACHED_DATA, MISSION_REQUEST_DATA,
-        MISSION_REQUEST_INT_DATA, PARAM_VALUE_DATA, STATUSTEXT_DATA,
+        MavCmd, MavMessage, MavMissionResult, MavMissionType, MavModeFlag, MavParamType, MavResult,
+        MavType, COMMAND_ACK_DATA, MISSION_ITEM_REACHED_DATA, PARAM_VALUE_DATA, STATUSTEXT_DATA,
     },
-    MavHeader, Message, MessageData,
+    MavHeader, Message,
 };
 use supertwist_control::{
     telemetry::{Events, ModeReason},
-    ControllerConfig, FlightMode, ItemKind, MissionItem, Real, Sticks, MAX_MISSION_ITEMS,
+    ControllerConfig, FlightMode, MissionItem, Sticks,
 };
 
 use crate::{
-    frames::{GeoPoint, LocalFrame},
+    frames::LocalFrame,
     mission_file::{self, RawItem},
 };
 
+pub use action::{
+    Action, ActionResult, LinkConfig, LinkStats, PendingAction, Token, COMPONENT_ID,
+    MAX_TAKEOFF_ALT_M, MIN_TAKEOFF_ALT_M, SYSTEM_ID,
+};
 pub use codec::{Frame, RxCounters};
 pub use mavlink::dialects::common::MavSeverity as Severity;
 pub use telemetry::{StreamRates, VehicleSnapshot};
-
-/// This vehicle's MAVLink system id.
-pub const SYSTEM_ID: u8 = 1;
-/// This vehicle's MAVLink component id (MAV_COMP_ID_AUTOPILOT1).
-pub const COMPONENT_ID: u8 = 1;
-/// Lowest take-off altitude accepted, m above home.
-pub const MIN_TAKEOFF_ALT_M: f64 = 0.5;
-/// Highest take-off altitude accepted, m above home.
-pub const MAX_TAKEOFF_ALT_M: f64 = 500.0;
-
-/// Settings of the link.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LinkConfig {
-    /// Home, the origin of the local frame (until a snapshot says otherwise).
-    pub home: GeoPoint,
-    /// Telemetry rates.
-    pub rates: StreamRates,
-    /// Time after which a mission item request is sent again, s of simulated time. Documented
-    /// choice: 0.5 s (PX4 retries after 0.25 s; QGroundControl's own timeout is 1.5 s).
-    pub mission_retry_s: f64,
-    /// Requests sent again for one item before the upload is cancelled (default 5).
-    pub mission_max_retries: u32,
-    /// Time an action may wait in the queue, untaken by the engine, before it is refused as
-    /// TEMPORARILY_REJECTED; also the time a mode change may take to show in the snapshot, s
-    /// (default 1 s).
-    pub ack_timeout_s: f64,
-    /// Take-off altitude when NAV_TAKEOFF gives none (param7 NaN), m above home (default 2.5 m,
-    /// PX4's MIS_TAKEOFF_ALT).
-    pub default_takeoff_alt_m: f64,
-    /// Largest number of encoded frames waiting to be sent (default 1024).
-    pub max_outgoing: usize,
-    /// Largest number of actions waiting for the engine (default 64).
-    pub max_actions: usize,
-    /// PARAM_VALUE messages sent per tick while answering PARAM_REQUEST_LIST (default 10).
-    pub params_per_tick: usize,
-}
-
-impl Default for LinkConfig {
-    fn default() -> Self {
-        Self {
-            home: GeoPoint::DEFAULT_HOME,
-            rates: StreamRates::default(),
-            mission_retry_s: 0.5,
-            mission_max_retries: 5,
-            ack_timeout_s: 1.0,
-            default_takeoff_alt_m: 2.5,
-            max_outgoing: 1024,
-            max_actions: 64,
-            params_per_tick: 10,
-        }
-    }
-}
-
-/// What the ground station asks of the vehicle.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Action {
-    /// Switch to this flight mode (SET_MODE or DO_SET_MODE): the controller's `mode_request`.
-    SetMode(FlightMode),
-    /// Arm the motors (COMPONENT_ARM_DISARM, param1 = 1).
-    Arm,
-    /// Disarm the motors (COMPONENT_ARM_DISARM, param1 = 0).
-    Disarm,
-    /// Take off to this height above home, m (NAV_TAKEOFF).
-    Takeoff {
-        /// Target height above home, m.
-        alt_m: f64,
-    },
-    /// Land where the vehicle is (NAV_LAND).
-    Land,
-    /// Return home and land (NAV_RETURN_TO_LAUNCH).
-    ReturnToLaunch,
-    /// Start the loaded mission (MISSION_START).
-    MissionStart,
-    /// A complete, validated mission was uploaded (local ENU about home).
-    SetMission(Vec<MissionItem>),
-    /// Make this item the active one (MISSION_SET_CURRENT).
-    SetCurrent(u16),
-    /// Remove the mission (MISSION_CLEAR_ALL, or an upload of 0 items).
-    ClearMission,
-    /// The pilot's sticks from MANUAL_CONTROL.
-    Sticks(Sticks),
-    /// A parameter was set (PARAM_SET): its name, the value stored, and the whole controller
-    /// configuration with it applied (push it with `Controller::set_config`).
-    SetParam {
-        /// Parameter name (see [`params::PARAMS`]).
-        name: &'static str,
-        /// Value stored, in the parameter's unit.
-        value: f32,
-        /// The controller configuration with the change applied.
-        config: Box<ControllerConfig>,
-    },
-}
-
-/// Identifies an action for [`Link::complete`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Token(u32);
-
-/// An action with its token.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PendingAction {
-    /// Pass to [`Link::complete`] to accept or refuse.
-    pub token: Token,
-    /// What is asked.
-    pub action: Action,
-}
-
-/// The engine's answer to an action.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ActionResult {
-    /// Done (MAV_RESULT_ACCEPTED / MAV_MISSION_ACCEPTED).
-    Accepted,
-    /// Refused for a reason a pilot can read (MAV_RESULT_DENIED / MAV_MISSION_DENIED, and a
-    /// STATUSTEXT "`<what> refused: <reason>`").
-    Denied(String),
-    /// Tried and failed (MAV_RESULT_FAILED / MAV_MISSION_ERROR, and a STATUSTEXT).
-    Failed(String),
-}
-
-/// Counters of the link, cumulative.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct LinkStats {
-    /// Framing counters (garbage, bad CRC, unknown ids, unparsable payloads).
-    pub rx: RxCounters,
-    /// Messages addressed to another system or component.
-    pub not_for_us: u64,
-    /// Known messages this vehicle does not handle, or that came out of protocol (an item
-    /// outside an upload, an unknown parameter name).
-    pub ignored: u64,
-    /// Actions dropped because the queue was full.
-    pub actions_dropped: u64,
-    /// Outgoing frames dropped because the queue was full.
-    pub frames_dropped: u64,
-    /// Frames queued for sending.
-    pub frames_queued: u64,
-    /// Missions uploaded and accepted.
-    pub missions_accepted: u64,
-    /// Mission uploads that failed (bad item, timeout, refusal).
-    pub mission_failures: u64,
-}
-
-impl LinkStats {
-    /// Everything received that was rejected or ignored.
-    pub fn rejected(&self) -> u64 {
-        self.rx.bad_crc
-            + self.rx.unknown_messages
-            + self.rx.unparsable
-            + self.rx.unsupported_flags
-            + self.not_for_us
-            + self.ignored
-    }
-}
 
 #[derive(Clone, Debug)]
 enum AckKind {
@@ -257,8 +110,8 @@ pub struct Link {
     pending: VecDeque<Pending>,
     next_token: u32,
     sched: telemetry::Scheduler,
-    mission: Vec<RawItem>,
-    upload: Option<mission::Upload>,
+    missions: mission::MissionProtocol,
+    effects: Vec<mission::Effect>,
     params_cursor: Option<usize>,
     stats: LinkStats,
     last: VehicleSnapshot,
@@ -285,6 +138,7 @@ impl Link {
     pub fn new(cfg: LinkConfig, controller: ControllerConfig) -> Result<Self, String> {
         let local = LocalFrame::new(cfg.home)?;
         let sched = telemetry::Scheduler::new(&cfg.rates);
+        let missions = mission::MissionProtocol::new(cfg.mission_retry_s, cfg.mission_max_retries);
         let last = VehicleSnapshot {
             home: cfg.home,
             ..VehicleSnapshot::default()
@@ -299,8 +153,8 @@ impl Link {
             pending: VecDeque::new(),
             next_token: 1,
             sched,
-            mission: Vec::new(),
-            upload: None,
+            missions,
+            effects: Vec::new(),
             params_cursor: None,
             stats: LinkStats::default(),
             last,
@@ -331,15 +185,15 @@ impl Link {
 
     /// The mission as a ground station downloads it.
     pub fn mission(&self) -> &[RawItem] {
-        &self.mission
+        self.missions.stored()
     }
 
     /// Sets the mission a ground station downloads, e.g. one read from a file with
     /// [`crate::mission_file::load_mission_file`] (its `raw` items). Does not create an
-    /// [`Action`]: the engine loads the controller itself. At most [`MAX_MISSION_ITEMS`] are
+    /// [`Action`]: the engine loads the controller itself. At most [`supertwist_control::MAX_MISSION_ITEMS`] are
     /// kept.
     pub fn set_mission(&mut self, raw: &[RawItem]) {
-        self.mission = raw.iter().take(MAX_MISSION_ITEMS).copied().collect();
+        self.missions.store(raw);
     }
 
     /// As [`Link::set_mission`], from controller items (written in frame GLOBAL_RELATIVE_ALT).
@@ -495,7 +349,7 @@ impl Link {
             }
             AckKind::Mission { to, commit } => match result {
                 ActionResult::Accepted => {
-                    self.mission = commit;
+                    self.missions.commit(commit);
                     self.stats.missions_accepted += 1;
                     self.mission_ack(to, MavMissionResult::MAV_MISSION_ACCEPTED);
                 }
@@ -540,20 +394,10 @@ impl Link {
     }
 
     fn handle_unparsable(&mut self, h: MavHeader, msgid: u32) {
-        let from = (h.system_id as u8, h.component_id);
-        // A mission item whose command or frame is not even in the dialect: fail the upload
-        // now rather than let the ground station time out.
-        let is_item = msgid == mavlink::dialects::common::MISSION_ITEM_INT_DATA::ID
-            || msgid == mavlink::dialects::common::MISSION_ITEM_DATA::ID;
-        if is_item && self.upload.as_ref().is_some_and(|u| u.partner == from) {
-            let seq = self.upload.as_ref().map_or(0, |u| u.next_seq());
-            self.upload = None;
-            self.stats.mission_failures += 1;
-            self.mission_ack(from, MavMissionResult::MAV_MISSION_ERROR);
-            self.statustext(
-                Severity::MAV_SEVERITY_WARNING,
-                &format!("mission item {seq}: unknown command or frame"),
-            );
+        if mission::is_item_message(msgid) {
+            let from = (h.system_id as u8, h.component_id);
+            self.missions.unparsable_item(from, &mut self.effects);
+            self.apply_effects();
         }
     }
 
@@ -612,78 +456,31 @@ impl Link {
                 self.on_command(from, d.command, p, Some(d.frame));
             }
             MavMessage::MANUAL_CONTROL(d) => self.on_manual_control(d.x, d.y, d.z, d.r),
-            MavMessage::MISSION_COUNT(d) => self.on_mission_count(from, d.count, d.mission_type),
-            MavMessage::MISSION_ITEM_INT(d) => {
-                let raw = mission::raw_from_item_int(&d);
-                self.on_mission_item(from, d.seq, raw, d.mission_type);
-            }
-            MavMessage::MISSION_ITEM(d) => {
-                let raw = mission::raw_from_item(&d);
-                self.on_mission_item(from, d.seq, raw, d.mission_type);
-            }
-            MavMessage::MISSION_REQUEST_LIST(d) => {
-                let count = if d.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
-                    self.mission.len() as u16
-                } else {
-                    0 // no fence, no rally points
-                };
-                self.push(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-                    count,
-                    target_system: from.0,
-                    target_component: from.1,
-                    mission_type: d.mission_type,
-                    opaque_id: 0,
-                }));
-            }
-            MavMessage::MISSION_REQUEST_INT(d) => {
-                self.on_mission_request(from, d.seq, d.mission_type, true)
-            }
-            MavMessage::MISSION_REQUEST(d) => {
-                self.on_mission_request(from, d.seq, d.mission_type, false)
-            }
-            MavMessage::MISSION_ACK(d) => {
-                if self.upload.as_ref().is_some_and(|u| u.partner == from)
-                    && d.mavtype != MavMissionResult::MAV_MISSION_ACCEPTED
-                {
-                    // The ground station cancelled its upload.
-                    self.upload = None;
-                    self.stats.mission_failures += 1;
-                }
-            }
-            MavMessage::MISSION_CLEAR_ALL(d) => {
-                if matches!(
-                    d.mission_type,
-                    MavMissionType::MAV_MISSION_TYPE_MISSION | MavMissionType::MAV_MISSION_TYPE_ALL
-                ) {
-                    self.push_action(
-                        Action::ClearMission,
-                        Some(AckKind::Mission {
-                            to: from,
-                            commit: Vec::new(),
-                        }),
-                    );
-                } else {
-                    self.mission_ack_typed(
-                        from,
-                        MavMissionResult::MAV_MISSION_ACCEPTED,
-                        d.mission_type,
-                    );
-                }
-            }
+            m @ (MavMessage::MISSION_COUNT(_)
+            | MavMessage::MISSION_ITEM_INT(_)
+            | MavMessage::MISSION_ITEM(_)
+            | MavMessage::MISSION_REQUEST_LIST(_)
+            | MavMessage::MISSION_REQUEST_INT(_)
+            | MavMessage::MISSION_REQUEST(_)
+            | MavMessage::MISSION_ACK(_)
+            | MavMessage::MISSION_CLEAR_ALL(_)) => self.on_mission_message(from, m),
             MavMessage::MISSION_SET_CURRENT(d) => {
-                if (d.seq as usize) < self.mission.len() {
+                if (d.seq as usize) < self.missions.stored().len() {
                     self.push_action(Action::SetCurrent(d.seq), None);
                     let mut s = self.last;
                     s.mission_index = d.seq;
                     self.reported_index = Some(d.seq);
-                    self.push(telemetry::mission_current(&s, self.mission.len() as u16));
+                    self.push(telemetry::mission_current(
+                        &s,
+                        self.missions.stored().len() as u16,
+                    ));
                 } else {
                     self.statustext(
                         Severity::MAV_SEVERITY_WARNING,
                         &format!(
                             "mission item {} does not exist ({} items)",
                             d.seq,
-                            self.mission.len()
+                            self.missions.stored().len()
                         ),
                     );
                 }
@@ -703,319 +500,6 @@ impl Link {
             }
             MavMessage::PARAM_SET(d) => self.on_param_set(&d.param_id, d.param_value),
             _ => self.stats.ignored += 1,
-        }
-    }
-
-    fn request_mode(&mut self, from: (u8, u8), number: f64) {
-        let mode = if number.fract() == 0.0 && (0.0..=255.0).contains(&number) {
-            FlightMode::from_number(number as u8)
-        } else {
-            None
-        };
-        match mode {
-            Some(m) => self.push_action(
-                Action::SetMode(m),
-                Some(AckKind::Command {
-                    cmd: MavCmd::MAV_CMD_DO_SET_MODE,
-                    to: from,
-                    mode: Some(m),
-                    what: format!("mode {}", m.name()),
-                }),
-            ),
-            None => self.deny_now(
-                MavCmd::MAV_CMD_DO_SET_MODE,
-                from,
-                "set mode",
-                &format!("unknown mode {number} (0 manual, 1 altitude, 2 gps_fixed, 3 autonomous)"),
-            ),
-        }
-    }
-
-    fn on_command(&mut self, from: (u8, u8), cmd: MavCmd, p: [f64; 7], frame: Option<MavFrame>) {
-        let command = |what: &str| AckKind::Command {
-            cmd,
-            to: from,
-            mode: None,
-            what: what.to_string(),
-        };
-        match cmd {
-            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM => {
-                if p[0] == 1.0 {
-                    self.push_action(Action::Arm, Some(command("arm")));
-                } else if p[0] == 0.0 {
-                    self.push_action(Action::Disarm, Some(command("disarm")));
-                } else {
-                    self.deny_now(
-                        cmd,
-                        from,
-                        "arm/disarm",
-                        "param1 must be 1 (arm) or 0 (disarm)",
-                    );
-                }
-            }
-            MavCmd::MAV_CMD_DO_SET_MODE => {
-                if (p[0] as u32) & (MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as u32)
-                    == 0
-                {
-                    self.deny_now(
-                        cmd,
-                        from,
-                        "set mode",
-                        "param1 needs MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, param2 the mode number",
-                    );
-                } else {
-                    self.request_mode(from, p[1]);
-                }
-            }
-            MavCmd::MAV_CMD_NAV_TAKEOFF => {
-                let home_alt = self.local.home().alt_m;
-                let (alt, how) = if p[6].is_nan() {
-                    (self.cfg.default_takeoff_alt_m, "default")
-                } else {
-                    match frame {
-                        Some(
-                            MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT
-                            | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-                        ) => (p[6], "relative"),
-                        Some(MavFrame::MAV_FRAME_LOCAL_ENU) => (p[6], "local ENU"),
-                        Some(MavFrame::MAV_FRAME_LOCAL_NED) => (-p[6], "local NED"),
-                        _ => (p[6] - home_alt, "AMSL"),
-                    }
-                };
-                if (MIN_TAKEOFF_ALT_M..=MAX_TAKEOFF_ALT_M).contains(&alt) {
-                    self.push_action(Action::Takeoff { alt_m: alt }, Some(command("takeoff")));
-                } else {
-                    self.deny_now(
-                        cmd,
-                        from,
-                        "takeoff",
-                        &format!(
-                            "altitude {} ({how}) is {alt:.1} m above home (at {home_alt:.1} m \
-                             AMSL), expected {MIN_TAKEOFF_ALT_M}..{MAX_TAKEOFF_ALT_M} m",
-                            p[6]
-                        ),
-                    );
-                }
-            }
-            MavCmd::MAV_CMD_NAV_LAND => self.push_action(Action::Land, Some(command("land"))),
-            MavCmd::MAV_CMD_NAV_RETURN_TO_LAUNCH => {
-                self.push_action(Action::ReturnToLaunch, Some(command("return to launch")))
-            }
-            MavCmd::MAV_CMD_MISSION_START => {
-                self.push_action(Action::MissionStart, Some(command("mission start")))
-            }
-            MavCmd::MAV_CMD_REQUEST_MESSAGE => {
-                let id = p[0];
-                if id == AUTOPILOT_VERSION_DATA::ID as f64 {
-                    self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
-                    self.push(autopilot_version());
-                } else if id == mavlink::dialects::common::HOME_POSITION_DATA::ID as f64 {
-                    self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
-                    self.push(telemetry::home_position(&self.last));
-                } else if id == mavlink::dialects::common::HEARTBEAT_DATA::ID as f64 {
-                    self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
-                    self.push(telemetry::heartbeat(&self.last));
-                } else {
-                    self.ack(cmd, MavResult::MAV_RESULT_UNSUPPORTED, from);
-                }
-            }
-            MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES => {
-                self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
-                self.push(autopilot_version());
-            }
-            _ => {
-                self.stats.ignored += 1;
-                self.ack(cmd, MavResult::MAV_RESULT_UNSUPPORTED, from);
-            }
-        }
-    }
-
-    fn on_manual_control(&mut self, x: i16, y: i16, z: i16, r: i16) {
-        // INT16_MAX marks an axis as invalid: keep its previous value.
-        let axis = |v: i16, prev: Real| -> Real {
-            if v == i16::MAX {
-                prev
-            } else {
-                (v as Real / 1000.0).clamp(-1.0, 1.0)
-            }
-        };
-        let s = self.sticks;
-        self.sticks = Sticks {
-            pitch: axis(x, s.pitch),
-            roll: axis(y, s.roll),
-            throttle: if z == i16::MAX {
-                s.throttle
-            } else {
-                (z as Real / 1000.0).clamp(0.0, 1.0)
-            },
-            yaw: axis(r, s.yaw),
-            valid: true,
-        };
-        self.sticks_time_s = Some(self.now_s);
-        // Coalesce: only the newest sticks wait in the queue.
-        if let Some(PendingAction {
-            action: Action::Sticks(old),
-            ..
-        }) = self.actions.back_mut()
-        {
-            *old = self.sticks;
-            return;
-        }
-        self.push_action(Action::Sticks(self.sticks), None);
-    }
-
-    fn request_item(&mut self) {
-        let Some(up) = &self.upload else { return };
-        let (seq, to, use_int) = (up.next_seq(), up.partner, up.use_int);
-        if use_int {
-            self.push(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
-                seq,
-                target_system: to.0,
-                target_component: to.1,
-                mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
-            }));
-        } else {
-            self.push(MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
-                seq,
-                target_system: to.0,
-                target_component: to.1,
-                mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
-            }));
-        }
-    }
-
-    fn on_mission_count(&mut self, from: (u8, u8), count: u16, mission_type: MavMissionType) {
-        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
-            self.mission_ack_typed(
-                from,
-                MavMissionResult::MAV_MISSION_UNSUPPORTED,
-                mission_type,
-            );
-            return;
-        }
-        if self.upload.as_ref().is_some_and(|u| u.partner != from) {
-            // Busy with another ground station's upload.
-            self.mission_ack(from, MavMissionResult::MAV_MISSION_DENIED);
-            return;
-        }
-        if count as usize > MAX_MISSION_ITEMS {
-            self.upload = None;
-            self.stats.mission_failures += 1;
-            self.mission_ack(from, MavMissionResult::MAV_MISSION_NO_SPACE);
-            self.statustext(
-                Severity::MAV_SEVERITY_WARNING,
-                &format!("mission of {count} items refused: at most {MAX_MISSION_ITEMS}"),
-            );
-            return;
-        }
-        if count == 0 {
-            self.upload = None;
-            self.push_action(
-                Action::ClearMission,
-                Some(AckKind::Mission {
-                    to: from,
-                    commit: Vec::new(),
-                }),
-            );
-            return;
-        }
-        self.upload = Some(mission::Upload {
-            partner: from,
-            count,
-            raw: Vec::with_capacity(count as usize),
-            items: Vec::with_capacity(count as usize),
-            deadline_s: self.now_s + self.cfg.mission_retry_s,
-            retries: 0,
-            use_int: true,
-        });
-        self.request_item();
-    }
-
-    fn on_mission_item(
-        &mut self,
-        from: (u8, u8),
-        seq: u16,
-        raw: RawItem,
-        mission_type: MavMissionType,
-    ) {
-        let Some(up) = self.upload.as_mut().filter(|u| u.partner == from) else {
-            self.stats.ignored += 1;
-            return;
-        };
-        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
-            self.stats.ignored += 1;
-            return;
-        }
-        let next = up.next_seq();
-        if seq != next {
-            // A duplicate (our request was repeated) or a skipped item: ask for the one wanted.
-            if seq > next {
-                self.request_item();
-            }
-            return;
-        }
-        let prev_xy = match up.items.last() {
-            Some(i) if i.kind != ItemKind::ReturnToLaunch => [i.target.x as f64, i.target.y as f64],
-            _ => [0.0, 0.0],
-        };
-        match mission_file::item_from_raw(&raw, &self.local, prev_xy) {
-            Err(problem) => {
-                self.upload = None;
-                self.stats.mission_failures += 1;
-                self.mission_ack(from, mission::mission_result(problem.kind));
-                self.statustext(
-                    Severity::MAV_SEVERITY_WARNING,
-                    &format!("mission item {seq}: {problem}"),
-                );
-            }
-            Ok(item) => {
-                up.raw.push(raw);
-                up.items.push(item);
-                up.retries = 0;
-                up.deadline_s = self.now_s + self.cfg.mission_retry_s;
-                if up.raw.len() == up.count as usize {
-                    let up = self.upload.take().expect("upload in progress");
-                    self.push_action(
-                        Action::SetMission(up.items),
-                        Some(AckKind::Mission {
-                            to: from,
-                            commit: up.raw,
-                        }),
-                    );
-                } else {
-                    self.request_item();
-                }
-            }
-        }
-    }
-
-    fn on_mission_request(
-        &mut self,
-        from: (u8, u8),
-        seq: u16,
-        mission_type: MavMissionType,
-        int: bool,
-    ) {
-        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION
-            || seq as usize >= self.mission.len()
-        {
-            self.mission_ack_typed(
-                from,
-                MavMissionResult::MAV_MISSION_INVALID_SEQUENCE,
-                mission_type,
-            );
-            return;
-        }
-        let raw = self.mission[seq as usize];
-        let current = seq == self.last.mission_index;
-        if int {
-            self.push(MavMessage::MISSION_ITEM_INT(mission::item_int(
-                &raw, seq, from, current,
-            )));
-        } else {
-            self.push(MavMessage::MISSION_ITEM(mission::item_float(
-                &raw, seq, from, current,
-            )));
         }
     }
 
@@ -1114,17 +598,48 @@ impl Link {
     }
 
     fn mission_ack(&mut self, to: (u8, u8), result: MavMissionResult) {
-        self.mission_ack_typed(to, result, MavMissionType::MAV_MISSION_TYPE_MISSION);
+        self.push(mission::ack(
+            to,
+            result,
+            MavMissionType::MAV_MISSION_TYPE_MISSION,
+        ));
     }
 
-    fn mission_ack_typed(&mut self, to: (u8, u8), result: MavMissionResult, t: MavMissionType) {
-        self.push(MavMessage::MISSION_ACK(MISSION_ACK_DATA {
-            target_system: to.0,
-            target_component: to.1,
-            mavtype: result,
-            mission_type: t,
-            opaque_id: 0,
-        }));
+    fn on_mission_message(&mut self, from: (u8, u8), msg: MavMessage) {
+        let cx = mission::Context {
+            now_s: self.now_s,
+            local: &self.local,
+            current: self.last.mission_index,
+        };
+        self.missions.handle(cx, from, msg, &mut self.effects);
+        self.apply_effects();
+    }
+
+    /// Applies what the mission protocol asked for, in order.
+    fn apply_effects(&mut self) {
+        let mut effects = std::mem::take(&mut self.effects);
+        for e in effects.drain(..) {
+            match e {
+                mission::Effect::Send(msg) => self.push(msg),
+                mission::Effect::Warn(text) => {
+                    self.statustext(Severity::MAV_SEVERITY_WARNING, &text)
+                }
+                mission::Effect::Failed => self.stats.mission_failures += 1,
+                mission::Effect::Ignored => self.stats.ignored += 1,
+                mission::Effect::Commit { to, items, raw } => self.push_action(
+                    Action::SetMission(items),
+                    Some(AckKind::Mission { to, commit: raw }),
+                ),
+                mission::Effect::Clear { to } => self.push_action(
+                    Action::ClearMission,
+                    Some(AckKind::Mission {
+                        to,
+                        commit: Vec::new(),
+                    }),
+                ),
+            }
+        }
+        self.effects = effects;
     }
 
     fn push(&mut self, msg: MavMessage) {
@@ -1154,7 +669,8 @@ impl Link {
             }
         }
         self.resolve_pending(snapshot);
-        self.mission_timeouts();
+        self.missions.tick(now, &mut self.effects);
+        self.apply_effects();
         if let Some(c) = self.params_cursor {
             let end = (c + self.cfg.params_per_tick.max(1)).min(params::PARAMS.len());
             for i in c..end {
@@ -1162,11 +678,12 @@ impl Link {
             }
             self.params_cursor = (end < params::PARAMS.len()).then_some(end);
         }
-        if !self.mission.is_empty() && self.reported_index != Some(snapshot.mission_index) {
+        if !self.missions.stored().is_empty() && self.reported_index != Some(snapshot.mission_index)
+        {
             self.reported_index = Some(snapshot.mission_index);
             self.push(telemetry::mission_current(
                 snapshot,
-                self.mission.len() as u16,
+                self.missions.stored().len() as u16,
             ));
         }
         let now_us = crate::ulog::micros(now);
@@ -1202,7 +719,7 @@ impl Link {
                 telemetry::Stream::VfrHud => telemetry::vfr_hud(snapshot, &self.local),
                 telemetry::Stream::ExtendedSysState => telemetry::extended_sys_state(snapshot),
                 telemetry::Stream::MissionCurrent => {
-                    telemetry::mission_current(snapshot, self.mission.len() as u16)
+                    telemetry::mission_current(snapshot, self.missions.stored().len() as u16)
                 }
             };
             self.push(msg);
@@ -1254,29 +771,6 @@ impl Link {
             }
         }
     }
-
-    fn mission_timeouts(&mut self) {
-        let Some(up) = self.upload.as_mut() else {
-            return;
-        };
-        if self.now_s < up.deadline_s {
-            return;
-        }
-        if up.retries < self.cfg.mission_max_retries {
-            up.retries += 1;
-            up.deadline_s = self.now_s + self.cfg.mission_retry_s;
-            self.request_item();
-        } else {
-            let (to, seq) = (up.partner, up.next_seq());
-            self.upload = None;
-            self.stats.mission_failures += 1;
-            self.mission_ack(to, MavMissionResult::MAV_MISSION_OPERATION_CANCELLED);
-            self.statustext(
-                Severity::MAV_SEVERITY_WARNING,
-                &format!("mission upload timed out waiting for item {seq}"),
-            );
-        }
-    }
 }
 
 /// The text of a mode refusal, shared by the event and acknowledgement paths.
@@ -1287,33 +781,4 @@ fn refusal_text(mode: FlightMode, reason: &str) -> String {
 fn param_name(id: &[u8; 16]) -> Option<&str> {
     let end = id.iter().position(|b| *b == 0).unwrap_or(16);
     std::str::from_utf8(&id[..end]).ok()
-}
-
-/// AUTOPILOT_VERSION: capabilities MISSION_INT, MISSION_FLOAT, COMMAND_INT, PARAM_FLOAT,
-/// MAVLINK2; flight software version = this crate's version (major.minor.patch, type 255
-/// "official").
-fn autopilot_version() -> MavMessage {
-    let v = |s: &str| s.parse::<u32>().unwrap_or(0) & 0xff;
-    let sw = (v(env!("CARGO_PKG_VERSION_MAJOR")) << 24)
-        | (v(env!("CARGO_PKG_VERSION_MINOR")) << 16)
-        | (v(env!("CARGO_PKG_VERSION_PATCH")) << 8)
-        | 0xff;
-    MavMessage::AUTOPILOT_VERSION(AUTOPILOT_VERSION_DATA {
-        capabilities: MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT
-            | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_INT
-            | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_COMMAND_INT
-            | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
-            | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MAVLINK2,
-        uid: 1,
-        flight_sw_version: sw,
-        middleware_sw_version: 0,
-        os_sw_version: 0,
-        board_version: 0,
-        vendor_id: 0,
-        product_id: 0,
-        flight_custom_version: [0; 8],
-        middleware_custom_version: [0; 8],
-        os_custom_version: [0; 8],
-        uid2: [0; 18],
-    })
 }

@@ -2,7 +2,7 @@
 //! decoder (no sockets) on simulated time.
 
 use super::*;
-use crate::link::codec::Decoded;
+use crate::{frames::GeoPoint, link::codec::Decoded};
 use mavlink::dialects::common::*;
 use supertwist_control::{telemetry::Events, ItemKind};
 
@@ -24,6 +24,24 @@ impl Gcs {
 
 fn new_link() -> Link {
     Link::new(LinkConfig::default(), ControllerConfig::default()).unwrap()
+}
+
+/// A fresh link and a ground station talking to it.
+fn setup() -> (Link, Gcs) {
+    (new_link(), Gcs::new())
+}
+
+/// The payloads of every message of one kind, in order.
+macro_rules! all_of {
+    ($msgs:expr, $kind:ident) => {
+        $msgs
+            .iter()
+            .filter_map(|m| match m {
+                MavMessage::$kind(d) => Some(d.clone()),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
 }
 
 fn snap(t: f64) -> VehicleSnapshot {
@@ -51,12 +69,8 @@ fn drain(link: &mut Link) -> Vec<MavMessage> {
 }
 
 fn acks(msgs: &[MavMessage]) -> Vec<(MavCmd, MavResult)> {
-    msgs.iter()
-        .filter_map(|m| match m {
-            MavMessage::COMMAND_ACK(a) => Some((a.command, a.result)),
-            _ => None,
-        })
-        .collect()
+    let acks = all_of!(msgs, COMMAND_ACK);
+    acks.iter().map(|a| (a.command, a.result)).collect()
 }
 
 /// STATUSTEXT texts, with chunked ones (same nonzero id) joined.
@@ -75,12 +89,43 @@ fn texts(msgs: &[MavMessage]) -> Vec<String> {
 }
 
 fn mission_acks(msgs: &[MavMessage]) -> Vec<MavMissionResult> {
-    msgs.iter()
-        .filter_map(|m| match m {
-            MavMessage::MISSION_ACK(a) => Some(a.mavtype),
-            _ => None,
-        })
-        .collect()
+    let acks = all_of!(msgs, MISSION_ACK);
+    acks.iter().map(|a| a.mavtype).collect()
+}
+
+/// The items the vehicle asked for with MISSION_REQUEST_INT, in order.
+fn requested(msgs: &[MavMessage]) -> Vec<u16> {
+    let reqs = all_of!(msgs, MISSION_REQUEST_INT);
+    reqs.iter().map(|r| r.seq).collect()
+}
+
+/// MISSION_COUNT announcing an upload of `count` mission items.
+fn mission_count(count: u16) -> MavMessage {
+    MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+        count,
+        target_system: 1,
+        target_component: 1,
+        ..Default::default()
+    })
+}
+
+/// MISSION_REQUEST_LIST for `mission_type`.
+fn request_list(mission_type: MavMissionType) -> MavMessage {
+    MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+        mission_type,
+    })
+}
+
+/// MISSION_REQUEST_INT for mission item `seq`.
+fn request_int(seq: u16) -> MavMessage {
+    MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+        seq,
+        target_system: 1,
+        target_component: 1,
+        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+    })
 }
 
 fn cmd_long(command: MavCmd, p: [f32; 7]) -> MavMessage {
@@ -103,11 +148,15 @@ fn take_all(link: &mut Link) -> Vec<PendingAction> {
     std::iter::from_fn(|| link.next_action()).collect()
 }
 
+/// Seven command parameters: `head`, then zeros.
+fn params(head: &[f32]) -> [f32; 7] {
+    let mut p = [0.0; 7];
+    p[..head.len()].copy_from_slice(head);
+    p
+}
+
 fn set_mode_cmd(mode: u8) -> MavMessage {
-    cmd_long(
-        MavCmd::MAV_CMD_DO_SET_MODE,
-        [1.0, mode as f32, 0.0, 0.0, 0.0, 0.0, 0.0],
-    )
+    cmd_long(MavCmd::MAV_CMD_DO_SET_MODE, params(&[1.0, mode as f32]))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -175,8 +224,7 @@ fn stream_rates_over_ten_seconds_of_ticks() {
 
 #[test]
 fn set_mode_is_acked_once_the_snapshot_shows_it() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(
         &mut link,
         0.0,
@@ -207,20 +255,12 @@ fn set_mode_is_acked_once_the_snapshot_shows_it() {
         intended_mode: FlightMode::GpsFixed,
         ..snap(1.0)
     });
-    let hb = drain(&mut link)
-        .into_iter()
-        .find_map(|m| match m {
-            MavMessage::HEARTBEAT(h) => Some(h),
-            _ => None,
-        })
-        .unwrap();
-    assert_eq!(hb.custom_mode, 2);
+    assert_eq!(all_of!(drain(&mut link), HEARTBEAT)[0].custom_mode, 2);
 }
 
 #[test]
 fn refused_mode_is_denied_with_the_reason_once() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(&mut link, 0.0, set_mode_cmd(3));
     let a = take_all(&mut link);
     assert_eq!(a[0].action, Action::SetMode(FlightMode::Autonomous));
@@ -241,20 +281,13 @@ fn refused_mode_is_denied_with_the_reason_once() {
         texts(&msgs),
         vec!["mode autonomous refused: requires a mission".to_string()]
     );
-    let sev = msgs
-        .iter()
-        .find_map(|m| match m {
-            MavMessage::STATUSTEXT(s) => Some(s.severity),
-            _ => None,
-        })
-        .unwrap();
+    let sev = all_of!(msgs, STATUSTEXT)[0].severity;
     assert_eq!(sev, MavSeverity::MAV_SEVERITY_WARNING);
 }
 
 #[test]
 fn engine_denial_of_a_mode_reports_its_reason() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(&mut link, 0.0, set_mode_cmd(2));
     let a = take_all(&mut link);
     link.complete(
@@ -274,8 +307,7 @@ fn engine_denial_of_a_mode_reports_its_reason() {
 
 #[test]
 fn mode_change_event_accepts_and_reports_failsafes() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(&mut link, 0.0, set_mode_cmd(1));
     take_all(&mut link);
     link.note_events(
@@ -313,16 +345,12 @@ fn mode_change_event_accepts_and_reports_failsafes() {
 
 #[test]
 fn unknown_mode_and_missing_custom_flag_are_denied_at_once() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(&mut link, 0.0, set_mode_cmd(7));
     gcs.send(
         &mut link,
         0.0,
-        cmd_long(
-            MavCmd::MAV_CMD_DO_SET_MODE,
-            [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
+        cmd_long(MavCmd::MAV_CMD_DO_SET_MODE, params(&[0.0, 1.0])),
     );
     gcs.send(&mut link, 0.0, set_mode_cmd(1).clone());
     assert_eq!(
@@ -345,8 +373,7 @@ fn unknown_mode_and_missing_custom_flag_are_denied_at_once() {
 
 #[test]
 fn arm_disarm_land_rtl_start_become_actions_acked_at_next_tick() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let cases = [
         (
             MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
@@ -371,11 +398,7 @@ fn arm_disarm_land_rtl_start_become_actions_acked_at_next_tick() {
         ),
     ];
     for (cmd, p, expect) in cases {
-        gcs.send(
-            &mut link,
-            0.0,
-            cmd_long(cmd, [p[0], p[1], 0.0, 0.0, 0.0, 0.0, 0.0]),
-        );
+        gcs.send(&mut link, 0.0, cmd_long(cmd, params(&p)));
         let a = take_all(&mut link);
         assert_eq!(a.len(), 1);
         assert_eq!(a[0].action, expect);
@@ -389,15 +412,11 @@ fn arm_disarm_land_rtl_start_become_actions_acked_at_next_tick() {
 
 #[test]
 fn engine_refusal_of_arm_is_denied_with_statustext() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(
         &mut link,
         0.0,
-        cmd_long(
-            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
-            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
+        cmd_long(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, params(&[1.0])),
     );
     let a = take_all(&mut link);
     link.complete(a[0].token, ActionResult::Denied("not on the ground".into()));
@@ -415,8 +434,7 @@ fn engine_refusal_of_arm_is_denied_with_statustext() {
 
 #[test]
 fn takeoff_altitude_is_amsl_in_command_long_and_relative_in_command_int() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let home = GeoPoint::DEFAULT_HOME.alt_m as f32;
     gcs.send(
         &mut link,
@@ -473,8 +491,7 @@ fn takeoff_altitude_is_amsl_in_command_long_and_relative_in_command_int() {
 
 #[test]
 fn untaken_actions_are_rejected_after_the_timeout() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(&mut link, 0.0, cmd_long(MavCmd::MAV_CMD_NAV_LAND, [0.0; 7]));
     link.tick(&snap(0.5));
     assert!(acks(&drain(&mut link)).is_empty());
@@ -491,8 +508,7 @@ fn untaken_actions_are_rejected_after_the_timeout() {
 
 #[test]
 fn unconfirmed_mode_change_fails_after_the_timeout() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(&mut link, 0.0, set_mode_cmd(2));
     take_all(&mut link);
     link.tick(&snap(0.5));
@@ -506,8 +522,7 @@ fn unconfirmed_mode_change_fails_after_the_timeout() {
 
 #[test]
 fn unsupported_commands_get_unsupported() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(
         &mut link,
         0.0,
@@ -525,32 +540,14 @@ fn unsupported_commands_get_unsupported() {
 
 #[test]
 fn request_message_autopilot_version() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
-    gcs.send(
-        &mut link,
-        0.0,
-        cmd_long(
-            MavCmd::MAV_CMD_REQUEST_MESSAGE,
-            [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-    );
-    gcs.send(
-        &mut link,
-        0.0,
-        cmd_long(
-            MavCmd::MAV_CMD_REQUEST_MESSAGE,
-            [242.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-    );
-    gcs.send(
-        &mut link,
-        0.0,
-        cmd_long(
-            MavCmd::MAV_CMD_REQUEST_MESSAGE,
-            [9999.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-    );
+    let (mut link, mut gcs) = setup();
+    for id in [148.0, 242.0, 9999.0] {
+        gcs.send(
+            &mut link,
+            0.0,
+            cmd_long(MavCmd::MAV_CMD_REQUEST_MESSAGE, params(&[id])),
+        );
+    }
     let msgs = drain(&mut link);
     assert_eq!(
         acks(&msgs),
@@ -569,13 +566,7 @@ fn request_message_autopilot_version() {
             )
         ]
     );
-    let v = msgs
-        .iter()
-        .find_map(|m| match m {
-            MavMessage::AUTOPILOT_VERSION(v) => Some(v),
-            _ => None,
-        })
-        .unwrap();
+    let v = &all_of!(msgs, AUTOPILOT_VERSION)[0];
     assert!(v
         .capabilities
         .contains(MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_INT));
@@ -589,18 +580,14 @@ fn request_message_autopilot_version() {
 
 #[test]
 fn messages_for_other_systems_are_ignored_and_counted() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
-    let mut m = cmd_long(MavCmd::MAV_CMD_NAV_LAND, [0.0; 7]);
-    if let MavMessage::COMMAND_LONG(d) = &mut m {
-        d.target_system = 2;
+    let (mut link, mut gcs) = setup();
+    for target in [(2, 1), (1, 154)] {
+        let mut m = cmd_long(MavCmd::MAV_CMD_NAV_LAND, [0.0; 7]);
+        if let MavMessage::COMMAND_LONG(d) = &mut m {
+            (d.target_system, d.target_component) = target;
+        }
+        gcs.send(&mut link, 0.0, m);
     }
-    gcs.send(&mut link, 0.0, m);
-    let mut m = cmd_long(MavCmd::MAV_CMD_NAV_LAND, [0.0; 7]);
-    if let MavMessage::COMMAND_LONG(d) = &mut m {
-        d.target_component = 154;
-    }
-    gcs.send(&mut link, 0.0, m);
     assert!(link.next_action().is_none());
     assert!(drain(&mut link).is_empty());
     assert_eq!(link.stats().not_for_us, 2);
@@ -622,8 +609,7 @@ fn manual(x: i16, y: i16, z: i16, r: i16) -> MavMessage {
 
 #[test]
 fn manual_control_maps_to_sticks_and_coalesces() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(&mut link, 1.0, manual(500, -250, 750, 1000));
     gcs.send(&mut link, 1.01, manual(400, -250, 750, -2000));
     let a = take_all(&mut link);
@@ -650,8 +636,7 @@ fn manual_control_maps_to_sticks_and_coalesces() {
 
 #[test]
 fn throttle_is_clamped_to_0_1() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(&mut link, 0.0, manual(0, 0, -500, 0));
     let Action::Sticks(s) = take_all(&mut link)[0].action else {
         panic!()
@@ -749,27 +734,11 @@ fn upload(
     items: &[MISSION_ITEM_INT_DATA],
     t: &mut f64,
 ) -> Vec<MavMessage> {
-    gcs.send(
-        link,
-        *t,
-        MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-            count: items.len() as u16,
-            target_system: 1,
-            target_component: 1,
-            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
-            opaque_id: 0,
-        }),
-    );
+    gcs.send(link, *t, mission_count(items.len() as u16));
     let mut all = Vec::new();
     loop {
         let msgs = drain(link);
-        let reqs: Vec<u16> = msgs
-            .iter()
-            .filter_map(|m| match m {
-                MavMessage::MISSION_REQUEST_INT(r) => Some(r.seq),
-                _ => None,
-            })
-            .collect();
+        let reqs = requested(&msgs);
         all.extend(msgs);
         if reqs.is_empty() {
             break;
@@ -786,40 +755,28 @@ fn upload(
     all
 }
 
+/// Uploads [`sample_mission`], lets the engine take it and answers the upload; returns the
+/// simulated time reached.
+fn with_sample_mission(link: &mut Link, gcs: &mut Gcs) -> f64 {
+    let mut t = 0.0;
+    upload(link, gcs, &sample_mission(), &mut t);
+    take_all(link);
+    link.tick(&snap(t));
+    drain(link);
+    t
+}
+
 fn download(link: &mut Link, gcs: &mut Gcs) -> Vec<MISSION_ITEM_INT_DATA> {
     gcs.send(
         link,
         0.0,
-        MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
-            target_system: 1,
-            target_component: 1,
-            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
-        }),
+        request_list(MavMissionType::MAV_MISSION_TYPE_MISSION),
     );
-    let count = drain(link)
-        .iter()
-        .find_map(|m| match m {
-            MavMessage::MISSION_COUNT(c) => Some(c.count),
-            _ => None,
-        })
-        .unwrap();
+    let count = all_of!(drain(link), MISSION_COUNT)[0].count;
     let mut out = Vec::new();
     for seq in 0..count {
-        gcs.send(
-            link,
-            0.0,
-            MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
-                seq,
-                target_system: 1,
-                target_component: 1,
-                mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
-            }),
-        );
-        for m in drain(link) {
-            if let MavMessage::MISSION_ITEM_INT(i) = m {
-                out.push(i);
-            }
-        }
+        gcs.send(link, 0.0, request_int(seq));
+        out.extend(all_of!(drain(link), MISSION_ITEM_INT));
     }
     out
 }
@@ -840,8 +797,7 @@ fn same_item(a: &MISSION_ITEM_INT_DATA, b: &MISSION_ITEM_INT_DATA) -> bool {
 
 #[test]
 fn mission_upload_then_download_round_trips_unchanged() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let items = sample_mission();
     let mut t = 0.0;
     let sent = upload(&mut link, &mut gcs, &items, &mut t);
@@ -877,19 +833,15 @@ fn mission_upload_then_download_round_trips_unchanged() {
 
 #[test]
 fn mission_current_is_streamed_and_sent_on_change() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let mut t = 0.0;
     upload(&mut link, &mut gcs, &sample_mission(), &mut t);
     take_all(&mut link);
     link.tick(&snap(1.0));
     let msgs = drain(&mut link);
-    let cur: Vec<u16> = msgs
+    let cur: Vec<u16> = all_of!(msgs, MISSION_CURRENT)
         .iter()
-        .filter_map(|m| match m {
-            MavMessage::MISSION_CURRENT(c) => Some(c.total),
-            _ => None,
-        })
+        .map(|c| c.total)
         .collect();
     assert!(!cur.is_empty() && cur.iter().all(|&n| n == 5), "{cur:?}");
     link.tick(&VehicleSnapshot {
@@ -916,18 +868,8 @@ fn mission_current_is_streamed_and_sent_on_change() {
 
 #[test]
 fn legacy_float_items_and_requests_work() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
-    gcs.send(
-        &mut link,
-        0.0,
-        MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-            count: 1,
-            target_system: 1,
-            target_component: 1,
-            ..Default::default()
-        }),
-    );
+    let (mut link, mut gcs) = setup();
+    gcs.send(&mut link, 0.0, mission_count(1));
     drain(&mut link);
     gcs.send(
         &mut link,
@@ -966,18 +908,8 @@ fn legacy_float_items_and_requests_work() {
 
 #[test]
 fn upload_requests_are_retried_then_cancelled() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
-    gcs.send(
-        &mut link,
-        0.0,
-        MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-            count: 2,
-            target_system: 1,
-            target_component: 1,
-            ..Default::default()
-        }),
-    );
+    let (mut link, mut gcs) = setup();
+    gcs.send(&mut link, 0.0, mission_count(2));
     let mut requests = 0;
     let mut cancelled_at = None;
     for k in 0..400 {
@@ -1003,19 +935,9 @@ fn upload_requests_are_retried_then_cancelled() {
 
 #[test]
 fn a_retry_answered_late_still_completes_the_upload() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let items = sample_mission();
-    gcs.send(
-        &mut link,
-        0.0,
-        MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-            count: 2,
-            target_system: 1,
-            target_component: 1,
-            ..Default::default()
-        }),
-    );
+    gcs.send(&mut link, 0.0, mission_count(2));
     drain(&mut link);
     // The ground station misses request 0; the vehicle asks again at 0.5 s.
     link.tick(&snap(0.6));
@@ -1036,14 +958,7 @@ fn a_retry_answered_late_still_completes_the_upload() {
     let mut future = items[3].clone();
     future.seq = 5;
     gcs.send(&mut link, 0.63, MavMessage::MISSION_ITEM_INT(future));
-    let reqs: Vec<u16> = drain(&mut link)
-        .iter()
-        .filter_map(|m| match m {
-            MavMessage::MISSION_REQUEST_INT(r) => Some(r.seq),
-            _ => None,
-        })
-        .collect();
-    assert_eq!(reqs, vec![1, 1]);
+    assert_eq!(requested(&drain(&mut link)), vec![1, 1]);
     gcs.send(
         &mut link,
         0.64,
@@ -1054,8 +969,7 @@ fn a_retry_answered_late_still_completes_the_upload() {
 
 #[test]
 fn terrain_and_unsupported_items_fail_the_upload_with_reason() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let mut items = sample_mission();
     items[1].frame = MavFrame::MAV_FRAME_GLOBAL_TERRAIN_ALT;
     let mut t = 0.0;
@@ -1092,19 +1006,9 @@ fn terrain_and_unsupported_items_fail_the_upload_with_reason() {
 
 #[test]
 fn an_item_with_an_unknown_enum_value_fails_the_upload_at_once() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let items = sample_mission();
-    gcs.send(
-        &mut link,
-        0.0,
-        MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-            count: 1,
-            target_system: 1,
-            target_component: 1,
-            ..Default::default()
-        }),
-    );
+    gcs.send(&mut link, 0.0, mission_count(1));
     drain(&mut link);
     // Encode a valid item, then patch its frame byte to 99 and fix the CRC.
     let f = gcs
@@ -1129,18 +1033,8 @@ fn an_item_with_an_unknown_enum_value_fails_the_upload_at_once() {
 
 #[test]
 fn too_many_items_and_other_mission_types_are_refused() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
-    gcs.send(
-        &mut link,
-        0.0,
-        MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-            count: 1000,
-            target_system: 1,
-            target_component: 1,
-            ..Default::default()
-        }),
-    );
+    let (mut link, mut gcs) = setup();
+    gcs.send(&mut link, 0.0, mission_count(1000));
     let msgs = drain(&mut link);
     assert_eq!(
         mission_acks(&msgs),
@@ -1166,11 +1060,7 @@ fn too_many_items_and_other_mission_types_are_refused() {
     gcs.send(
         &mut link,
         0.0,
-        MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
-            target_system: 1,
-            target_component: 1,
-            mission_type: MavMissionType::MAV_MISSION_TYPE_RALLY,
-        }),
+        request_list(MavMissionType::MAV_MISSION_TYPE_RALLY),
     );
     assert!(matches!(
         drain(&mut link)[..],
@@ -1184,13 +1074,8 @@ fn too_many_items_and_other_mission_types_are_refused() {
 
 #[test]
 fn engine_refusal_of_a_mission_keeps_the_old_one() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
-    let mut t = 0.0;
-    upload(&mut link, &mut gcs, &sample_mission(), &mut t);
-    take_all(&mut link);
-    link.tick(&snap(t));
-    drain(&mut link);
+    let (mut link, mut gcs) = setup();
+    let mut t = with_sample_mission(&mut link, &mut gcs);
     let short = &sample_mission()[..2];
     upload(&mut link, &mut gcs, short, &mut t);
     let a = take_all(&mut link);
@@ -1209,13 +1094,8 @@ fn engine_refusal_of_a_mission_keeps_the_old_one() {
 
 #[test]
 fn clear_all_and_empty_upload_clear_the_mission() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
-    let mut t = 0.0;
-    upload(&mut link, &mut gcs, &sample_mission(), &mut t);
-    take_all(&mut link);
-    link.tick(&snap(t));
-    drain(&mut link);
+    let (mut link, mut gcs) = setup();
+    let mut t = with_sample_mission(&mut link, &mut gcs);
     gcs.send(
         &mut link,
         t,
@@ -1240,13 +1120,8 @@ fn clear_all_and_empty_upload_clear_the_mission() {
 
 #[test]
 fn set_current_is_an_action_and_answered_with_mission_current() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
-    let mut t = 0.0;
-    upload(&mut link, &mut gcs, &sample_mission(), &mut t);
-    take_all(&mut link);
-    link.tick(&snap(t));
-    drain(&mut link);
+    let (mut link, mut gcs) = setup();
+    let t = with_sample_mission(&mut link, &mut gcs);
     let set = |seq| {
         MavMessage::MISSION_SET_CURRENT(MISSION_SET_CURRENT_DATA {
             seq,
@@ -1271,8 +1146,7 @@ fn set_current_is_an_action_and_answered_with_mission_current() {
 
 #[test]
 fn missions_loaded_from_files_can_be_downloaded() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let plan = crate::mission_file::parse_mission(
         "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.397742\t8.545594\t488\t1\n\
          1\t0\t3\t22\t0\t0\t0\t0\t0\t0\t5\t1\n\
@@ -1297,23 +1171,19 @@ fn missions_loaded_from_files_can_be_downloaded() {
 // Parameters
 
 fn param_values(msgs: &[MavMessage]) -> Vec<(String, f32, u16, u16)> {
-    msgs.iter()
-        .filter_map(|m| match m {
-            MavMessage::PARAM_VALUE(p) => Some((
-                p.param_id.to_str().unwrap().to_string(),
-                p.param_value,
-                p.param_index,
-                p.param_count,
-            )),
-            _ => None,
+    let values = all_of!(msgs, PARAM_VALUE);
+    values
+        .iter()
+        .map(|p| {
+            let name = p.param_id.to_str().unwrap().to_string();
+            (name, p.param_value, p.param_index, p.param_count)
         })
         .collect()
 }
 
 #[test]
 fn param_list_streams_every_parameter() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     gcs.send(
         &mut link,
         0.0,
@@ -1346,8 +1216,7 @@ fn param_list_streams_every_parameter() {
 
 #[test]
 fn param_read_by_name_and_index() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let read = |index: i16, name: &str| {
         MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
             param_index: index,
@@ -1369,8 +1238,7 @@ fn param_read_by_name_and_index() {
 
 #[test]
 fn param_set_applies_to_the_controller_config() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     let set = |name: &str, v: f32| {
         MavMessage::PARAM_SET(PARAM_SET_DATA {
             param_value: v,
@@ -1415,12 +1283,9 @@ fn long_statustext_is_chunked_and_duplicates_are_dropped() {
     let long = "x".repeat(120);
     link.statustext(MavSeverity::MAV_SEVERITY_INFO, &long);
     let msgs = drain(&mut link);
-    let chunks: Vec<(u16, u8, usize)> = msgs
+    let chunks: Vec<(u16, u8, usize)> = all_of!(msgs, STATUSTEXT)
         .iter()
-        .filter_map(|m| match m {
-            MavMessage::STATUSTEXT(s) => Some((s.id, s.chunk_seq, s.text.to_str().unwrap().len())),
-            _ => None,
-        })
+        .map(|s| (s.id, s.chunk_seq, s.text.to_str().unwrap().len()))
         .collect();
     assert_eq!(chunks.len(), 3);
     assert!(chunks.iter().all(|c| c.0 != 0 && c.0 == chunks[0].0));
@@ -1459,8 +1324,7 @@ fn mission_events_become_statustext() {
 
 #[test]
 fn garbage_bad_crc_and_unknown_messages_are_counted_and_ignored() {
-    let mut link = new_link();
-    let mut gcs = Gcs::new();
+    let (mut link, mut gcs) = setup();
     link.receive(0.0, &[]);
     link.receive(0.0, b"hello, vehicle");
     link.receive(0.0, &[0xFD; 300]);
@@ -1501,8 +1365,7 @@ fn a_flood_keeps_every_queue_bounded() {
     // parameter reads, mission requests, sticks and garbage, with an engine that takes actions
     // and a transport that sends everything each tick; then the same with nobody draining.
     for drain_each_tick in [true, false] {
-        let mut link = new_link();
-        let mut gcs = Gcs::new();
+        let (mut link, mut gcs) = setup();
         let mut max_out = 0;
         let mut max_actions = 0;
         let mut t = 0.0;
@@ -1517,12 +1380,7 @@ fn a_flood_keeps_every_queue_bounded() {
                         target_component: 1,
                         param_id: "".into(),
                     }),
-                    2 => MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
-                        seq: 0,
-                        target_system: 1,
-                        target_component: 1,
-                        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
-                    }),
+                    2 => request_int(0),
                     3 => manual(0, 0, 500, 0),
                     _ => {
                         link.receive(t, &[0x55; 40]);
