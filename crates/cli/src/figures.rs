@@ -15,29 +15,23 @@
 //! the wind intervals are shaded; on the path views the positions at the switch instants are
 //! ringed.
 //!
-//! Rows are decimated for drawing: time series to at most [`MAX_POINTS`] points each by keeping
-//! the minimum and maximum of every bucket (peaks such as a force spike survive), paths by
-//! stride. The font is the bundled DejaVu Sans, registered as `sans-serif` on first use, so that
-//! drawing does not depend on system fonts.
+//! Rows are decimated for drawing, where the figure cannot show more: time series to the
+//! minimum and maximum of each pixel column of the plot (peaks such as a force spike survive,
+//! see [`chart::decimate_minmax`]), paths by stride to at most [`MAX_POINTS`]. Font, size, axis
+//! style and rendering are shared with the campaign figures ([`crate::chart`]).
 
+use crate::chart::{self, padded_range, Chart, DrawResult, Figure};
 use crate::output::OutDir;
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::error::Error;
-use std::sync::Once;
 use supertwist_control::FlightMode;
 use supertwist_sim::LogRow;
 
-/// The bundled font (DejaVu Sans, see `assets/fonts/DejaVuSans.LICENSE`).
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-static FONT_ONCE: Once = Once::new();
+pub use crate::chart::{register_font, SIZE};
 
-/// Largest number of points drawn per series.
+/// Largest number of points drawn per path (the path views, Figures 1–3).
 pub const MAX_POINTS: usize = 4000;
-
-/// Size of every figure, pixels (PNG) or SVG user units.
-pub const SIZE: (u32, u32) = (1200, 800);
 
 /// What a figure is drawn from.
 #[derive(Clone, Copy, Debug)]
@@ -153,50 +147,38 @@ const SWITCH_COLOR: RGBColor = RGBColor(110, 110, 110);
 const WIND_COLOR: RGBColor = RGBColor(120, 200, 230);
 const LIMIT_COLOR: RGBColor = RGBColor(200, 0, 0);
 
-/// Registers the bundled font as `sans-serif` (once; later calls do nothing). Call before
-/// drawing text with plotters.
-pub fn register_font() {
-    FONT_ONCE.call_once(|| {
-        // The bytes are a valid TrueType font (bundled); a failure would only mean text falls
-        // back to an error at draw time, reported there.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    });
+/// One run figure: what [`chart`] renders and writes.
+struct RunFigure<'i, 'a> {
+    kind: FigureKind,
+    input: &'i FigureInput<'a>,
 }
 
-type DrawResult = std::result::Result<(), Box<dyn Error>>;
+impl Figure for RunFigure<'_, '_> {
+    fn stem(&self) -> &'static str {
+        self.kind.stem()
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        draw(self.kind, root, self.input)
+    }
+}
 
 /// Draws `kind` as SVG text.
 pub fn render_svg(kind: FigureKind, input: &FigureInput) -> Result<String> {
-    register_font();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        draw(kind, &root, input).map_err(|e| anyhow!("cannot draw {}: {e}", kind.stem()))?;
-        root.present()
-            .map_err(|e| anyhow!("cannot finish {}.svg: {e}", kind.stem()))?;
-    }
-    Ok(svg)
+    chart::render_svg(&RunFigure { kind, input })
 }
 
 /// Draws `kind` as a PNG file at `path` (the format is taken from the `.png` extension).
 pub fn render_png(kind: FigureKind, input: &FigureInput, path: &std::path::Path) -> Result<()> {
-    register_font();
-    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    draw(kind, &root, input).map_err(|e| anyhow!("cannot draw {}: {e}", kind.stem()))?;
-    root.present()
-        .map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
-    Ok(())
+    chart::render_png(&RunFigure { kind, input }, path)
 }
 
 /// Draws one figure in both formats and writes `<stem>.svg` and `<stem>.png` atomically.
 pub fn write_figure(kind: FigureKind, input: &FigureInput, out: &OutDir) -> Result<RenderedFigure> {
-    let svg = render_svg(kind, input)?;
-    out.write(&format!("{}.svg", kind.stem()), svg.as_bytes())?;
-    let mut png = out.create(&format!("{}.png", kind.stem()))?;
-    drop(png.take_file());
-    render_png(kind, input, png.temp_path())?;
-    png.commit()
-        .with_context(|| format!("cannot write {}.png", kind.stem()))?;
+    let svg = chart::write_svg_and_png(&RunFigure { kind, input }, out)?;
     Ok(RenderedFigure { kind, svg })
 }
 
@@ -241,9 +223,8 @@ fn draw<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE)?;
     let title = format!("{} — {}", kind.title(), input.scenario);
-    let area = root.titled(&title, ("sans-serif", 24).into_font())?;
+    let area = chart::titled(root, &title)?;
     if input.rows.is_empty() {
         area.draw(&Text::new(
             "no log rows to draw",
@@ -415,9 +396,11 @@ where
 {
     let rows = input.rows;
     let (plot_area, legend_area) = area.split_horizontally(area.dim_in_pixel().0 - LEGEND_W);
+    // One (min, max) pair per pixel column is all the plot can show.
+    let columns = plot_area.dim_in_pixel().0 as usize;
     let data: Vec<Vec<(f64, f64)>> = series
         .iter()
-        .map(|s| decimate_minmax(rows, &*s.value, MAX_POINTS))
+        .map(|s| chart::decimate_minmax(rows.len(), |i| (rows[i].t, (s.value)(&rows[i])), columns))
         .collect();
     let (t0, t1) = padded_range([rows[0].t, rows[rows.len() - 1].t].into_iter(), 0.0);
     let (y0, y1) = padded_range(
@@ -428,22 +411,7 @@ where
             .chain(include_zero.then_some(0.0)),
         0.08,
     );
-    let mut chart = ChartBuilder::on(&plot_area)
-        .margin(8)
-        .margin_right(12)
-        .x_label_area_size(if x_desc { 40 } else { 22 })
-        .y_label_area_size(70)
-        .build_cartesian_2d(t0..t1, y0..y1)?;
-    let mut mesh = chart.configure_mesh();
-    mesh.bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .y_desc(y_desc)
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 15));
-    if x_desc {
-        mesh.x_desc("t [s]");
-    }
-    mesh.draw()?;
+    let mut chart: Chart<DB> = chart::time_chart(&plot_area, t0..t1, y0..y1, y_desc, x_desc)?;
 
     let mut legend: Vec<LegendEntry> = Vec::new();
     for &(a, b) in input.wind_intervals {
@@ -660,15 +628,13 @@ where
         .x_label_area_size(45)
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 16))
-        .draw()?;
+    let axes = chart::Axes {
+        x_desc: Some(x_desc),
+        y_desc,
+        label_px: 14,
+        desc_px: 16,
+    };
+    chart::draw_mesh(&mut chart, axes, |_| {})?;
 
     let mut legend = vec![LegendEntry::new("reference", Mark::Dashed(REF_COLOR, 1))];
     chart.draw_series(DashedLineSeries::new(
@@ -735,77 +701,6 @@ fn decimated_indices(len: usize, stride: usize) -> impl Iterator<Item = usize> {
     (0..len)
         .step_by(stride.max(1))
         .chain(last.filter(|l| l % stride.max(1) != 0))
-}
-
-/// (t, value) points of a series, at most `max_points`: all finite points when they fit, else
-/// the minimum and the maximum of each of `max_points / 2` buckets, in time order. Non-finite
-/// values are dropped.
-pub fn decimate_minmax(
-    rows: &[LogRow],
-    value: &dyn Fn(&LogRow) -> f64,
-    max_points: usize,
-) -> Vec<(f64, f64)> {
-    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
-    if rows.len() <= max_points {
-        return rows
-            .iter()
-            .map(|r| (r.t, value(r)))
-            .filter(finite)
-            .collect();
-    }
-    let buckets = (max_points / 2).max(1);
-    let size = rows.len().div_ceil(buckets);
-    let mut out = Vec::with_capacity(2 * buckets);
-    for chunk in rows.chunks(size) {
-        let mut lo: Option<(usize, f64)> = None;
-        let mut hi: Option<(usize, f64)> = None;
-        for (i, r) in chunk.iter().enumerate() {
-            let v = value(r);
-            if !v.is_finite() || !r.t.is_finite() {
-                continue;
-            }
-            if lo.is_none_or(|(_, l)| v < l) {
-                lo = Some((i, v));
-            }
-            if hi.is_none_or(|(_, h)| v > h) {
-                hi = Some((i, v));
-            }
-        }
-        match (lo, hi) {
-            (Some((il, vl)), Some((ih, vh))) => {
-                let (a, b) = if il <= ih {
-                    ((il, vl), (ih, vh))
-                } else {
-                    ((ih, vh), (il, vl))
-                };
-                out.push((chunk[a.0].t, a.1));
-                if b.0 != a.0 {
-                    out.push((chunk[b.0].t, b.1));
-                }
-            }
-            _ => continue,
-        }
-    }
-    out
-}
-
-/// A (min, max) range of the finite values, padded by `pad` of its span; a degenerate or empty
-/// range is widened so that the axis is drawable.
-fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if lo > hi {
-        return (-1.0, 1.0);
-    }
-    let span = hi - lo;
-    if span < 1e-9 * (1.0 + hi.abs().max(lo.abs())) {
-        let w = (0.05 * hi.abs().max(lo.abs())).max(0.05);
-        return (lo - w, hi + w);
-    }
-    (lo - pad * span, hi + pad * span)
 }
 
 #[cfg(test)]
@@ -944,32 +839,5 @@ pub(crate) mod tests {
         for kind in FigureKind::ALL {
             render_svg(kind, &input(&rows)).unwrap();
         }
-    }
-
-    #[test]
-    fn minmax_decimation_is_bounded_and_keeps_the_peaks() {
-        let mut rows = synthetic_rows(80_001, 80.0);
-        rows[12_345].f[0] = 9.5; // a one-sample spike
-        rows[54_321].f[0] = -1.0;
-        let pts = decimate_minmax(&rows, &|r: &LogRow| r.f[0], MAX_POINTS);
-        assert!(pts.len() <= MAX_POINTS, "{}", pts.len());
-        assert!(pts.iter().any(|p| p.1 == 9.5));
-        assert!(pts.iter().any(|p| p.1 == -1.0));
-        assert!(pts.windows(2).all(|w| w[0].0 <= w[1].0), "time order");
-        // Short series are kept whole.
-        let short = &rows[..100];
-        assert_eq!(
-            decimate_minmax(short, &|r: &LogRow| r.f[0], MAX_POINTS).len(),
-            100
-        );
-    }
-
-    #[test]
-    fn padded_range_handles_flat_and_empty_data() {
-        assert_eq!(padded_range(std::iter::empty(), 0.1), (-1.0, 1.0));
-        let (a, b) = padded_range([2.0, 2.0].into_iter(), 0.1);
-        assert!(a < 2.0 && b > 2.0);
-        let (a, b) = padded_range([0.0, 10.0, f64::NAN].into_iter(), 0.1);
-        assert_eq!((a, b), (-1.0, 11.0));
     }
 }

@@ -6,6 +6,8 @@
 //!   and atomic writes (temp file in the same directory, then rename);
 //! - [`tee`]: the log sink that streams CSV and keeps a decimated copy in memory for figures;
 //! - [`figures`]: the paper's Figures 1–7 in SVG and PNG (plotters);
+//! - [`chart`]: what the run and campaign figures share (font, axis style, rendering, min/max
+//!   decimation);
 //! - [`report`]: the self-contained `report.html`;
 //! - [`perturbation`]: the estimate of δ_i of Assumption 1 (eq. 31) from a logged flight;
 //! - [`run`]: `supertwist run` (scenario loading, the run, every output);
@@ -22,6 +24,7 @@
 #![warn(missing_docs)]
 
 pub mod campaign;
+pub mod chart;
 pub mod check_gains;
 pub mod figures;
 pub mod link;

@@ -8,16 +8,14 @@
 //! Both are drawn from the records and the envelope alone, so a merged campaign draws the same
 //! figures as the unsharded one.
 
-use crate::figures::register_font;
+use crate::chart::{self, DrawResult, Figure};
 use crate::output::OutDir;
-use anyhow::{anyhow, Context, Result};
+use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::error::Error;
 use supertwist_sim::campaign::{Envelope, RunRecord, METRICS};
 
-/// Size of each figure, pixels (PNG) or SVG user units.
-pub const SIZE: (u32, u32) = (1200, 800);
+pub use crate::chart::SIZE;
 
 /// The metrics shown as histograms, with their axis labels.
 pub const HISTOGRAM_METRICS: [(&str, &str); 6] = [
@@ -42,8 +40,6 @@ pub const MAX_POINTS: usize = 2000;
 const OK_COLOR: RGBColor = RGBColor(31, 119, 180);
 const FAIL_COLOR: RGBColor = RGBColor(214, 39, 40);
 const BAND_COLOR: RGBColor = RGBColor(31, 119, 180);
-
-type DrawResult = std::result::Result<(), Box<dyn Error>>;
 
 /// What the figures are drawn from.
 #[derive(Clone, Copy, Debug)]
@@ -149,14 +145,13 @@ fn draw<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE)?;
     let title = format!(
         "{} — {} ({} runs)",
         which.title(),
         input.scenario,
         input.records.len()
     );
-    let area = root.titled(&title, ("sans-serif", 24).into_font())?;
+    let area = chart::titled(root, &title)?;
     match which {
         CampaignFigure::Histograms => {
             let panels = area.split_evenly((2, 3));
@@ -210,18 +205,17 @@ where
         .x_label_area_size(42)
         .y_label_area_size(48)
         .build_cartesian_2d(h.lo..h.hi, 0.0..y1)?;
-    chart
-        .configure_mesh()
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .x_desc(label)
-        .y_desc("runs")
-        .x_labels(5)
-        .y_labels((top as usize + 1).min(6))
-        .y_label_formatter(&|y| format!("{y:.0}"))
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 14))
-        .draw()?;
+    let axes = chart::Axes {
+        x_desc: Some(label),
+        y_desc: "runs",
+        label_px: 13,
+        desc_px: 14,
+    };
+    chart::draw_mesh(&mut chart, axes, |mesh| {
+        mesh.x_labels(5)
+            .y_labels((top as usize + 1).min(6))
+            .y_label_formatter(&whole);
+    })?;
     let w = (h.hi - h.lo) / BINS as f64;
     for b in 0..BINS {
         let x0 = h.lo + b as f64 * w;
@@ -248,6 +242,11 @@ where
         ("sans-serif", 13).into_font(),
     ))?;
     Ok(())
+}
+
+/// A run count as an axis label.
+fn whole(y: &f64) -> String {
+    format!("{y:.0}")
 }
 
 /// Bucketed decimation of the envelope of axis `k`: (t, min, max, nominal) per bucket.
@@ -303,22 +302,7 @@ where
         return no_data(area, axis);
     }
     let pad = ((hi - lo) * 0.08).max(0.05);
-    let mut chart = ChartBuilder::on(area)
-        .margin(8)
-        .margin_right(16)
-        .x_label_area_size(if x_desc { 40 } else { 22 })
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..t1, (lo - pad)..(hi + pad))?;
-    let mut mesh = chart.configure_mesh();
-    mesh.bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .y_desc(axis)
-        .label_style(("sans-serif", 14))
-        .axis_desc_style(("sans-serif", 15));
-    if x_desc {
-        mesh.x_desc("t [s]");
-    }
-    mesh.draw()?;
+    let mut chart = chart::time_chart(area, 0.0..t1, (lo - pad)..(hi + pad), axis, x_desc)?;
     if band.len() >= 2 {
         let mut poly: Vec<(f64, f64)> = band.iter().map(|p| (p.0, p.2)).collect();
         poly.extend(band.iter().rev().map(|p| (p.0, p.1)));
@@ -351,17 +335,28 @@ where
     Ok(())
 }
 
+/// One campaign figure: what [`chart`] renders and writes.
+struct CampaignFig<'i, 'a> {
+    which: CampaignFigure,
+    input: &'i CampaignFigureInput<'a>,
+}
+
+impl Figure for CampaignFig<'_, '_> {
+    fn stem(&self) -> &'static str {
+        self.which.stem()
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        draw(self.which, root, self.input)
+    }
+}
+
 /// Draws `which` as SVG text.
 pub fn render_svg(which: CampaignFigure, input: &CampaignFigureInput) -> Result<String> {
-    register_font();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        draw(which, &root, input).map_err(|e| anyhow!("cannot draw {}: {e}", which.stem()))?;
-        root.present()
-            .map_err(|e| anyhow!("cannot finish {}.svg: {e}", which.stem()))?;
-    }
-    Ok(svg)
+    chart::render_svg(&CampaignFig { which, input })
 }
 
 /// Draws and writes `<stem>.svg` and `<stem>.png` of both figures atomically; returns the SVG
@@ -370,23 +365,15 @@ pub fn write_all(
     input: &CampaignFigureInput,
     out: &OutDir,
 ) -> Result<Vec<(CampaignFigure, String)>> {
-    let mut v = Vec::new();
-    for which in CampaignFigure::ALL {
-        let svg = render_svg(which, input)?;
-        out.write(&format!("{}.svg", which.stem()), svg.as_bytes())?;
-        let mut png = out.create(&format!("{}.png", which.stem()))?;
-        drop(png.take_file());
-        {
-            let root = BitMapBackend::new(png.temp_path(), SIZE).into_drawing_area();
-            draw(which, &root, input).map_err(|e| anyhow!("cannot draw {}: {e}", which.stem()))?;
-            root.present()
-                .map_err(|e| anyhow!("cannot write {}.png: {e}", which.stem()))?;
-        }
-        png.commit()
-            .with_context(|| format!("cannot write {}.png", which.stem()))?;
-        v.push((which, svg));
-    }
-    Ok(v)
+    CampaignFigure::ALL
+        .into_iter()
+        .map(|which| {
+            Ok((
+                which,
+                chart::write_svg_and_png(&CampaignFig { which, input }, out)?,
+            ))
+        })
+        .collect()
 }
 
 /// The description of metric `name` (from the sim crate's list).
