@@ -36,12 +36,10 @@ baro_bias_m = { normal = [0.0, 0.1] }
 fn a_small_campaign_writes_every_output_and_its_runs_replay() {
     let dir = scratch("campaign-small");
     write(&dir, "small.toml", SMALL);
-    let o = supertwist(
+    let (out, err) = supertwist_ok(
         &dir,
         &["campaign", "small.toml", "--out", "c", "--keep-logs"],
     );
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "stdout {out}\nstderr {err}");
     assert!(out.contains("8 runs"), "{out}");
     assert!(err.contains("campaign: 8/8 runs (100 %)"), "{err}");
     let c = dir.join("c");

@@ -9,12 +9,9 @@ use common::*;
 fn bounds_are_estimated_from_a_logged_flight() {
     let dir = scratch("from-log");
     write(&dir, "takeoff.toml", TAKEOFF_3S);
-    let o = supertwist(&dir, &["run", "takeoff.toml", "--out", "o"]);
-    assert!(o.status.success(), "{:?}", text(&o));
+    supertwist_ok(&dir, &["run", "takeoff.toml", "--out", "o"]);
 
-    let o = supertwist(&dir, &["check-gains", "--from-log", "o"]);
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{err}");
+    let (out, _) = supertwist_ok(&dir, &["check-gains", "--from-log", "o"]);
     assert!(out.contains("estimated from"), "{out}");
     assert!(out.contains("log.csv"), "{out}");
     assert!(

@@ -18,9 +18,7 @@ fn channel_lines(out: &str) -> Vec<&str> {
 #[test]
 fn the_default_check_prints_six_channels_and_a_verdict() {
     let dir = scratch("check-gains");
-    let o = supertwist(&dir, &["check-gains"]);
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{err}");
+    let (out, _) = supertwist_ok(&dir, &["check-gains"]);
     let lines = channel_lines(&out);
     assert_eq!(lines.len(), 6, "{out}");
     for (l, c) in lines.iter().zip(CHANNELS) {
@@ -33,9 +31,7 @@ fn the_default_check_prints_six_channels_and_a_verdict() {
 #[test]
 fn given_bounds_are_used_and_large_ones_fail() {
     let dir = scratch("check-gains-delta");
-    let o = supertwist(&dir, &["check-gains", "--delta", "50,50,50,50,50,50"]);
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{err}");
+    let (out, _) = supertwist_ok(&dir, &["check-gains", "--delta", "50,50,50,50,50,50"]);
     assert_eq!(channel_lines(&out).len(), 6);
     assert!(out.contains("NOT met"), "{out}");
     assert!(out.contains("50.0000"), "{out}");

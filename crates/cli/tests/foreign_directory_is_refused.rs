@@ -28,8 +28,7 @@ fn a_non_empty_foreign_directory_is_refused_without_force() {
         .collect();
     assert_eq!(names, vec!["notes.txt".to_string()], "nothing written");
 
-    let o = supertwist(&dir, &["run", "takeoff.toml", "--out", "theirs", "--force"]);
-    assert!(o.status.success(), "{:?}", text(&o));
+    supertwist_ok(&dir, &["run", "takeoff.toml", "--out", "theirs", "--force"]);
     assert!(theirs.join("report.html").is_file());
     assert_eq!(
         std::fs::read_to_string(theirs.join("notes.txt")).unwrap(),

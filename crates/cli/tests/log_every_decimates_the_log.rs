@@ -8,11 +8,10 @@ use common::*;
 fn log_every_n_writes_every_nth_step_and_the_last() {
     let dir = scratch("log-every");
     write(&dir, "takeoff.toml", TAKEOFF_3S);
-    let o = supertwist(
+    supertwist_ok(
         &dir,
         &["run", "takeoff.toml", "--out", "o", "--log-every", "7"],
     );
-    assert!(o.status.success(), "{:?}", text(&o));
     let od = dir.join("o");
     let steps = summary(&od)["steps"].as_u64().unwrap();
     let log = std::fs::read_to_string(od.join("log.csv")).unwrap();
@@ -29,11 +28,10 @@ fn log_every_n_writes_every_nth_step_and_the_last() {
     assert!((rows.last().unwrap().t - 3.0).abs() < 1e-9);
 
     // Same directory again (it carries the marker): accepted without --force.
-    let o = supertwist(
+    supertwist_ok(
         &dir,
         &["run", "takeoff.toml", "--out", "o", "--log-every", "1000"],
     );
-    assert!(o.status.success(), "{:?}", text(&o));
     let log = std::fs::read_to_string(od.join("log.csv")).unwrap();
     assert_eq!(log.lines().count(), 1 + 4, "header + t = 0, 1, 2, 3 s");
     std::fs::remove_dir_all(&dir).unwrap();

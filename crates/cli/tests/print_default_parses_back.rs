@@ -7,17 +7,13 @@ use common::*;
 #[test]
 fn the_printed_default_parses_back_to_the_built_in_mission() {
     let dir = scratch("print-default");
-    let o = supertwist(&dir, &["scenario", "--print-default"]);
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{err}");
+    let (out, _) = supertwist_ok(&dir, &["scenario", "--print-default"]);
     assert!(out.contains('#'), "the default is commented");
     let parsed = supertwist_sim::Scenario::from_toml_str(&out, "printed default").unwrap();
     assert_eq!(parsed, supertwist_sim::Scenario::forest_fire());
 
     let path = write(&dir, "default.toml", &out);
-    let o = supertwist(&dir, &["scenario", "--check", path.to_str().unwrap()]);
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{err}");
+    let (out, _) = supertwist_ok(&dir, &["scenario", "--check", path.to_str().unwrap()]);
     assert!(out.contains("ok"), "{out}");
 }
 

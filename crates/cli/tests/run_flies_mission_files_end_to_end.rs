@@ -88,26 +88,19 @@ fn check_flight(od: &Path) {
     );
 }
 
-#[test]
-fn a_qgroundcontrol_plan_is_flown_with_run_mission() {
-    let dir = scratch("mission-plan");
+/// Runs the scenario with `--mission file` in a scratch directory `name` and checks the flight.
+fn fly_with_run_mission(name: &str, file: &std::path::Path) {
+    let dir = scratch(name);
     write(&dir, "s.toml", SCENARIO);
-    let plan = data("square.plan");
-    let o = supertwist(
-        &dir,
-        &[
-            "run",
-            "s.toml",
-            "--mission",
-            plan.to_str().unwrap(),
-            "--out",
-            "o",
-        ],
-    );
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+    let file = file.to_str().unwrap();
+    supertwist_ok(&dir, &["run", "s.toml", "--mission", file, "--out", "o"]);
     check_flight(&dir.join("o"));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_qgroundcontrol_plan_is_flown_with_run_mission() {
+    fly_with_run_mission("mission-plan", &data("square.plan"));
 }
 
 #[test]
@@ -118,23 +111,7 @@ fn a_qgc_wpl_110_file_with_crlf_is_flown_with_run_mission() {
         bytes.windows(2).any(|w| w == b"\r\n"),
         "the fixture keeps its CRLF line endings"
     );
-    let dir = scratch("mission-wpl");
-    write(&dir, "s.toml", SCENARIO);
-    let o = supertwist(
-        &dir,
-        &[
-            "run",
-            "s.toml",
-            "--mission",
-            wpl.to_str().unwrap(),
-            "--out",
-            "o",
-        ],
-    );
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
-    check_flight(&dir.join("o"));
-    std::fs::remove_dir_all(&dir).unwrap();
+    fly_with_run_mission("mission-wpl", &wpl);
 }
 
 #[test]
@@ -150,9 +127,7 @@ fn the_scenario_mission_file_is_read_relative_to_the_scenario() {
     );
     // Run from the parent directory: the path is the scenario file's, not the working
     // directory's.
-    let o = supertwist(&dir, &["run", "plans/s.toml", "--out", "o"]);
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "{out}\n{err}");
+    supertwist_ok(&dir, &["run", "plans/s.toml", "--out", "o"]);
     check_flight(&dir.join("o"));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -10,9 +10,7 @@ use common::*;
 fn a_short_run_writes_every_output() {
     let dir = scratch("run-outputs");
     write(&dir, "takeoff.toml", TAKEOFF_3S);
-    let o = supertwist(&dir, &["run", "takeoff.toml", "--out", "o"]);
-    let (out, err) = text(&o);
-    assert!(o.status.success(), "stdout:\n{out}\nstderr:\n{err}");
+    let (out, _) = supertwist_ok(&dir, &["run", "takeoff.toml", "--out", "o"]);
     assert!(out.contains("completed"), "{out}");
     let od = dir.join("o");
     assert!(od.join(".supertwist").is_file(), "the directory is marked");

@@ -4,7 +4,7 @@
 
 mod counting_alloc;
 
-use counting_alloc::{allocations, Counting};
+use counting_alloc::{allocations, fewest_allocations, Counting};
 
 use supertwist_sim::{run_with_sensors, NullSink, RunOptions, Scenario, SensorSuite};
 
@@ -31,18 +31,9 @@ fn allocations_of_a_run(duration_s: f64) -> u64 {
     after - before
 }
 
-/// The fewest allocations over three runs: the test harness's own threads may allocate while a
-/// run is measured, which only ever adds to a count.
-fn fewest_allocations(duration_s: f64) -> u64 {
-    (0..3)
-        .map(|_| allocations_of_a_run(duration_s))
-        .min()
-        .unwrap()
-}
-
 #[test]
 fn allocation_count_does_not_grow_with_steps() {
-    let short = fewest_allocations(1.0);
-    let long = fewest_allocations(6.0);
+    let short = fewest_allocations(|| allocations_of_a_run(1.0));
+    let long = fewest_allocations(|| allocations_of_a_run(6.0));
     assert_eq!(short, long, "1 s run: {short} allocations, 6 s run: {long}");
 }

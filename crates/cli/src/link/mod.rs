@@ -347,26 +347,23 @@ impl Link {
                     );
                 }
             }
-            AckKind::Mission { to, commit } => match result {
+            AckKind::Mission { to, commit } => match &result {
                 ActionResult::Accepted => {
                     self.missions.commit(commit);
                     self.stats.missions_accepted += 1;
                     self.mission_ack(to, MavMissionResult::MAV_MISSION_ACCEPTED);
                 }
-                ActionResult::Denied(r) => {
+                ActionResult::Denied(r) | ActionResult::Failed(r) => {
+                    let (ack, what) = if matches!(&result, ActionResult::Denied(_)) {
+                        (MavMissionResult::MAV_MISSION_DENIED, "refused")
+                    } else {
+                        (MavMissionResult::MAV_MISSION_ERROR, "failed")
+                    };
                     self.stats.mission_failures += 1;
-                    self.mission_ack(to, MavMissionResult::MAV_MISSION_DENIED);
+                    self.mission_ack(to, ack);
                     self.statustext(
                         Severity::MAV_SEVERITY_WARNING,
-                        &format!("mission refused: {r}"),
-                    );
-                }
-                ActionResult::Failed(r) => {
-                    self.stats.mission_failures += 1;
-                    self.mission_ack(to, MavMissionResult::MAV_MISSION_ERROR);
-                    self.statustext(
-                        Severity::MAV_SEVERITY_WARNING,
-                        &format!("mission failed: {r}"),
+                        &format!("mission {what}: {r}"),
                     );
                 }
             },

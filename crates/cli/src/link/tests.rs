@@ -755,6 +755,15 @@ fn upload(
     all
 }
 
+/// A fresh link to which the ground station has announced an upload of `count` items (the
+/// vehicle's first request drained).
+fn start_upload(count: u16) -> (Link, Gcs) {
+    let (mut link, mut gcs) = setup();
+    gcs.send(&mut link, 0.0, mission_count(count));
+    drain(&mut link);
+    (link, gcs)
+}
+
 /// Uploads [`sample_mission`], lets the engine take it and answers the upload; returns the
 /// simulated time reached.
 fn with_sample_mission(link: &mut Link, gcs: &mut Gcs) -> f64 {
@@ -868,9 +877,7 @@ fn mission_current_is_streamed_and_sent_on_change() {
 
 #[test]
 fn legacy_float_items_and_requests_work() {
-    let (mut link, mut gcs) = setup();
-    gcs.send(&mut link, 0.0, mission_count(1));
-    drain(&mut link);
+    let (mut link, mut gcs) = start_upload(1);
     gcs.send(
         &mut link,
         0.01,
@@ -935,10 +942,8 @@ fn upload_requests_are_retried_then_cancelled() {
 
 #[test]
 fn a_retry_answered_late_still_completes_the_upload() {
-    let (mut link, mut gcs) = setup();
+    let (mut link, mut gcs) = start_upload(2);
     let items = sample_mission();
-    gcs.send(&mut link, 0.0, mission_count(2));
-    drain(&mut link);
     // The ground station misses request 0; the vehicle asks again at 0.5 s.
     link.tick(&snap(0.6));
     assert!(drain(&mut link)
@@ -1006,10 +1011,8 @@ fn terrain_and_unsupported_items_fail_the_upload_with_reason() {
 
 #[test]
 fn an_item_with_an_unknown_enum_value_fails_the_upload_at_once() {
-    let (mut link, mut gcs) = setup();
+    let (mut link, mut gcs) = start_upload(1);
     let items = sample_mission();
-    gcs.send(&mut link, 0.0, mission_count(1));
-    drain(&mut link);
     // Encode a valid item, then patch its frame byte to 99 and fix the CRC.
     let f = gcs
         .enc

@@ -26,6 +26,18 @@ pub fn supertwist(cwd: &Path, args: &[&str]) -> Output {
         .expect("the supertwist binary runs")
 }
 
+/// Runs the binary with `args` in `cwd` and asserts that it succeeded (showing both streams
+/// if not); returns stdout and stderr as text.
+pub fn supertwist_ok(cwd: &Path, args: &[&str]) -> (String, String) {
+    let o = supertwist(cwd, args);
+    let (out, err) = text(&o);
+    assert!(
+        o.status.success(),
+        "{args:?} failed\nstdout:\n{out}\nstderr:\n{err}"
+    );
+    (out, err)
+}
+
 /// Stdout and stderr as text, for assertion messages.
 pub fn text(o: &Output) -> (String, String) {
     (

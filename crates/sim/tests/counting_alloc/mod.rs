@@ -15,6 +15,12 @@ pub fn allocations() -> u64 {
     ALLOCS.load(Ordering::Relaxed)
 }
 
+/// The fewest allocations that `measure` reports over three calls: the test harness's own
+/// threads may allocate while a run is measured, which only ever adds to a count.
+pub fn fewest_allocations(measure: impl Fn() -> u64) -> u64 {
+    (0..3).map(|_| measure()).min().unwrap()
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         ALLOCS.fetch_add(1, Ordering::Relaxed);
