@@ -28,7 +28,7 @@
 //! Row `t` pairs the true state at `t` with the controller output computed at the latest
 //! controller update at or before `t` (at `t` itself when the controller runs every step).
 
-use std::io::{self, BufWriter, Write};
+use std::io::{self, Write};
 
 use supertwist_control::FlightMode;
 
@@ -157,11 +157,41 @@ impl LogRow {
 
     /// Writes the row as one CSV line (with its newline), in the order of [`Self::CSV_HEADER`].
     ///
-    /// Numbers use Rust's shortest round-trip formatting, so [`Self::parse_csv_line`] gives back
-    /// the identical row. Nothing is allocated.
+    /// Numbers are written as Rust's `Display` writes them (shortest round-trip digits, no
+    /// exponent; see [`format_f64`]), so [`Self::parse_csv_line`] gives back the identical row.
+    /// Nothing is allocated.
     pub fn write_csv<W: Write>(&self, w: &mut W) -> io::Result<()> {
-        write!(w, "{},{}", self.t, self.mode.name())?;
-        for v in self
+        let mut buf = [0u8; F64_MAX_LEN];
+        self.for_each_csv_field(|field| match field {
+            Field::Num(v) => w.write_all(format_f64(v, &mut buf)),
+            Field::Text(t) => w.write_all(t),
+        })
+    }
+
+    /// Appends the row as one CSV line (with its newline) to `out`: the same bytes as
+    /// [`Self::write_csv`]. Allocates only if `out` lacks room for the line (at most
+    /// [`CSV_LINE_MAX_LEN`] bytes).
+    pub fn append_csv(&self, out: &mut Vec<u8>) {
+        let mut buf = [0u8; F64_MAX_LEN];
+        let _ = self.for_each_csv_field(|field| -> io::Result<()> {
+            match field {
+                Field::Num(v) => out.extend_from_slice(format_f64(v, &mut buf)),
+                Field::Text(t) => out.extend_from_slice(t),
+            }
+            Ok(())
+        });
+    }
+
+    /// The pieces of the CSV line in order: numbers, and the text between them (the mode name,
+    /// commas, flags, the newline).
+    fn for_each_csv_field<E>(
+        &self,
+        mut put: impl FnMut(Field<'_>) -> Result<(), E>,
+    ) -> Result<(), E> {
+        put(Field::Num(self.t))?;
+        put(Field::Text(b","))?;
+        put(Field::Text(self.mode.name().as_bytes()))?;
+        for &v in self
             .pos
             .iter()
             .chain(&self.vel)
@@ -175,15 +205,14 @@ impl LogRow {
             .chain(&self.wind)
             .chain(&self.sigma)
         {
-            write!(w, ",{v}")?;
+            put(Field::Text(b","))?;
+            put(Field::Num(v))?;
         }
-        writeln!(
-            w,
-            ",{},{},{}",
-            u8::from(self.saturated),
-            u8::from(self.armed),
-            u8::from(self.on_ground)
-        )
+        let flag = |b: bool| if b { b",1" } else { b",0" };
+        put(Field::Text(flag(self.saturated)))?;
+        put(Field::Text(flag(self.armed)))?;
+        put(Field::Text(flag(self.on_ground)))?;
+        put(Field::Text(b"\n"))
     }
 
     /// Parses one data line of `log.csv` (as written by [`Self::write_csv`], without or with its
@@ -257,36 +286,258 @@ impl LogRow {
     }
 }
 
+/// A piece of a CSV line.
+enum Field<'a> {
+    Num(f64),
+    Text(&'a [u8]),
+}
+
+/// Longest text of an f64 written by [`format_f64`]: the smallest subnormal, `-0.` then 323
+/// zeros and a digit, is 327 bytes.
+pub const F64_MAX_LEN: usize = 340;
+
+/// Longest CSV line of a [`LogRow`]: every number at its longest, plus the mode and flags.
+pub const CSV_LINE_MAX_LEN: usize = CSV_COLUMNS * (F64_MAX_LEN + 1) + 16;
+
+/// Writes `v` into `buf` as `format!("{v}")` does (Rust's `Display`: the shortest digits that
+/// parse back to `v`, in plain decimal notation, `NaN`, `inf`, `-inf`, `-0`) and returns the
+/// text. The digits come from `ryu`, several times faster than the generic formatting path;
+/// only their placement is done here. The text always parses back to exactly `v`. It is
+/// byte-identical to `Display` except when two shortest candidates are equally near `v` (a
+/// tie): `ryu` then takes the even last digit, `Display` the upper one.
+pub fn format_f64(v: f64, buf: &mut [u8; F64_MAX_LEN]) -> &[u8] {
+    if !v.is_finite() || v == 0.0 {
+        let text: &[u8] = if v.is_nan() {
+            b"NaN"
+        } else if v == f64::INFINITY {
+            b"inf"
+        } else if v == f64::NEG_INFINITY {
+            b"-inf"
+        } else if v.is_sign_negative() {
+            b"-0"
+        } else {
+            b"0"
+        };
+        buf[..text.len()].copy_from_slice(text);
+        return &buf[..text.len()];
+    }
+    let mut ryu_buf = ryu::Buffer::new();
+    let text = ryu_buf.format_finite(v).as_bytes();
+    let (negative, text) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    // ryu writes `d.ddd`, `0.000ddd`, `ddd.0` or `d.ddde±x`: collect the digits and where the
+    // decimal point falls among them.
+    let (mantissa, exponent) = match text.iter().position(|&c| c == b'e') {
+        Some(i) => {
+            let e = std::str::from_utf8(&text[i + 1..])
+                .ok()
+                .and_then(|e| e.parse::<i32>().ok())
+                .unwrap_or(0);
+            (&text[..i], e)
+        }
+        None => (text, 0),
+    };
+    let mut digits = [0u8; 40];
+    let mut n = 0;
+    let mut point = None;
+    for &c in mantissa {
+        if c == b'.' {
+            point = Some(n);
+        } else if n < digits.len() {
+            digits[n] = c;
+            n += 1;
+        }
+    }
+    let mut point = point.unwrap_or(n) as i32 + exponent;
+    let mut start = 0;
+    while start + 1 < n && digits[start] == b'0' {
+        start += 1;
+        point -= 1;
+    }
+    let mut end = n;
+    while end > start + 1 && digits[end - 1] == b'0' {
+        end -= 1;
+    }
+    let digits = &digits[start..end];
+    let mut len = 0;
+    let mut put = |bytes: &[u8]| {
+        buf[len..len + bytes.len()].copy_from_slice(bytes);
+        len += bytes.len();
+    };
+    if negative {
+        put(b"-");
+    }
+    if point <= 0 {
+        put(b"0.");
+        for _ in 0..-point {
+            put(b"0");
+        }
+        put(digits);
+    } else if point as usize >= digits.len() {
+        put(digits);
+        for _ in 0..point as usize - digits.len() {
+            put(b"0");
+        }
+    } else {
+        let (int, frac) = digits.split_at(point as usize);
+        put(int);
+        put(b".");
+        put(frac);
+    }
+    &buf[..len]
+}
+
 /// A sink that writes `log.csv`: [`LogRow::CSV_HEADER`], then one line per row.
 ///
-/// Rows go through a [`BufWriter`] with `write!`, so nothing is allocated per row.
+/// Rows are formatted ([`LogRow::append_csv`]) into one large buffer, pre-sized, that goes to
+/// the writer whenever it is nearly full; nothing is allocated per row.
 pub struct CsvSink<W: Write> {
-    out: BufWriter<W>,
+    out: W,
+    buf: Vec<u8>,
 }
 
 impl<W: Write> CsvSink<W> {
+    /// Size of the buffer, bytes: 1 MiB, so that a large log is written in few system calls.
+    pub const BUFFER_BYTES: usize = 1 << 20;
+
     /// Wraps `w` and writes the header line.
     pub fn new(w: W) -> io::Result<Self> {
-        let mut out = BufWriter::with_capacity(1 << 16, w);
-        writeln!(out, "{}", LogRow::CSV_HEADER)?;
-        Ok(Self { out })
+        let mut buf = Vec::with_capacity(Self::BUFFER_BYTES);
+        buf.extend_from_slice(LogRow::CSV_HEADER.as_bytes());
+        buf.push(b'\n');
+        Ok(Self { out: w, buf })
     }
 
-    /// Flushes what is buffered and gives back the writer.
-    pub fn finish(self) -> io::Result<W> {
-        self.out.into_inner().map_err(|e| e.into_error())
+    /// Writes what is buffered, flushes, and gives back the writer.
+    pub fn finish(mut self) -> io::Result<W> {
+        self.out.write_all(&self.buf)?;
+        self.buf.clear();
+        self.out.flush()?;
+        Ok(self.out)
     }
 }
 
 impl<W: Write> LogSink for CsvSink<W> {
     fn record(&mut self, row: &LogRow) -> io::Result<()> {
-        row.write_csv(&mut self.out)
+        if self.buf.len() + CSV_LINE_MAX_LEN > self.buf.capacity() {
+            self.out.write_all(&self.buf)?;
+            self.buf.clear();
+        }
+        row.append_csv(&mut self.buf);
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Text as `Display` writes it.
+    fn display(v: f64) -> String {
+        format!("{v}")
+    }
+
+    fn fast(v: f64) -> String {
+        let mut buf = [0u8; F64_MAX_LEN];
+        String::from_utf8(format_f64(v, &mut buf).to_vec()).unwrap()
+    }
+
+    #[test]
+    fn fast_float_text_parses_back_exactly_and_is_display_but_for_ties() {
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.1,
+            0.3,
+            1e-7,
+            123456.789,
+            1e15,
+            1e16,
+            1e21,
+            1e22,
+            1e23,
+            f64::MAX,
+            f64::MIN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::EPSILON,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.001,
+            0.000123,
+            12.5,
+            9.81,
+            574.0,
+        ];
+        for v in special {
+            assert_eq!(fast(v), display(v), "{v:e}");
+        }
+        // Random bit patterns (every exponent) and values of the sizes a log holds: the text
+        // parses back to the same bits, and differs from `Display` at most in the last digit of
+        // a tie.
+        let mut x = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut ties = 0;
+        for i in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let v = if i % 2 == 0 {
+                f64::from_bits(x)
+            } else {
+                (x >> 11) as f64 / (1u64 << 53) as f64 * 200.0 - 100.0
+            };
+            let (f, d) = (fast(v), display(v));
+            if v.is_nan() {
+                assert_eq!(f, "NaN");
+                continue;
+            }
+            assert_eq!(f.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{f}");
+            if f != d {
+                ties += 1;
+                assert_eq!(f.len(), d.len(), "{f} vs {d}");
+                assert_eq!(f[..f.len() - 1], d[..d.len() - 1], "{f} vs {d}");
+            }
+        }
+        assert!(ties < 2_000, "{ties} ties in 200,000");
+    }
+
+    #[test]
+    fn the_csv_sink_writes_the_same_bytes_as_write_csv() {
+        let mut rows = Vec::new();
+        let mut expected = format!("{}\n", LogRow::CSV_HEADER).into_bytes();
+        for k in 0..5000 {
+            let t = k as f64 * 1e-3;
+            let mut r = LogRow::ZERO;
+            r.t = t;
+            r.pos = [t.sin(), -t.cos() * 1e-9, 1e20 * t];
+            r.f = [f64::NAN, f64::INFINITY, -0.0, 3.1 + t];
+            r.sigma[5] = 5e-324;
+            r.armed = k % 3 == 0;
+            r.write_csv(&mut expected).unwrap();
+            rows.push(r);
+        }
+        let mut sink = CsvSink::new(Vec::new()).unwrap();
+        for r in &rows {
+            sink.record(r).unwrap();
+        }
+        assert_eq!(sink.finish().unwrap(), expected);
+        // And each line parses back to its row (NaN aside, compared by bits).
+        let text = String::from_utf8(expected).unwrap();
+        for (line, r) in text.lines().skip(1).zip(&rows) {
+            let back = LogRow::parse_csv_line(line).unwrap();
+            assert_eq!(back.t.to_bits(), r.t.to_bits());
+            assert_eq!(back.pos.map(f64::to_bits), r.pos.map(f64::to_bits));
+            assert_eq!(back.f[1..], r.f[1..]);
+            assert!(back.f[0].is_nan());
+            assert_eq!(back.sigma[5], 5e-324);
+        }
+    }
 
     #[test]
     fn header_has_one_name_per_column() {
