@@ -76,17 +76,25 @@ pub fn render_png(fig: &impl Figure, path: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
-/// Draws `fig` in both formats and writes `<stem>.svg` and `<stem>.png` atomically; returns the
-/// SVG text (for the report).
-pub fn write_svg_and_png(fig: &impl Figure, out: &OutDir) -> Result<String> {
-    let svg = render_svg(fig)?;
-    out.write(&format!("{}.svg", fig.stem()), svg.as_bytes())?;
-    let mut png = out.create(&format!("{}.png", fig.stem()))?;
-    drop(png.take_file());
-    render_png(fig, png.temp_path())?;
-    png.commit()
-        .with_context(|| format!("cannot write {}.png", fig.stem()))?;
-    Ok(svg)
+/// Draws `fig` in both formats, in parallel, and writes `<stem>.svg` and `<stem>.png`
+/// atomically; returns the SVG text (for the report).
+pub fn write_svg_and_png(fig: &(impl Figure + Sync), out: &OutDir) -> Result<String> {
+    let (svg, png) = rayon::join(
+        || -> Result<String> {
+            let svg = render_svg(fig)?;
+            out.write(&format!("{}.svg", fig.stem()), svg.as_bytes())?;
+            Ok(svg)
+        },
+        || -> Result<()> {
+            let mut png = out.create(&format!("{}.png", fig.stem()))?;
+            drop(png.take_file());
+            render_png(fig, png.temp_path())?;
+            png.commit()
+                .with_context(|| format!("cannot write {}.png", fig.stem()))
+        },
+    );
+    png?;
+    svg
 }
 
 /// Fills `root` white and writes `title` above it; returns the area below the title.

@@ -22,7 +22,7 @@
 
 use crate::chart::{self, padded_range, Chart, DrawResult, Figure};
 use crate::output::OutDir;
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use supertwist_control::FlightMode;
@@ -182,36 +182,14 @@ pub fn write_figure(kind: FigureKind, input: &FigureInput, out: &OutDir) -> Resu
     Ok(RenderedFigure { kind, svg })
 }
 
-/// Draws and writes all seven figures (14 files), spread over the available cores. Returns them
-/// in the paper's order.
+/// Draws and writes all seven figures (14 files), spread over the available cores (rayon).
+/// Returns them in the paper's order.
 pub fn write_all(input: &FigureInput, out: &OutDir) -> Result<Vec<RenderedFigure>> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    use std::sync::Mutex;
+    use rayon::prelude::*;
     register_font();
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<RenderedFigure>>>> =
-        Mutex::new((0..FigureKind::ALL.len()).map(|_| None).collect());
-    let workers = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1)
-        .clamp(1, FigureKind::ALL.len());
-    std::thread::scope(|s| {
-        for _ in 0..workers {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&kind) = FigureKind::ALL.get(i) else {
-                    break;
-                };
-                let r = write_figure(kind, input, out);
-                results.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(r);
-            });
-        }
-    });
-    results
-        .into_inner()
-        .unwrap_or_else(|p| p.into_inner())
-        .into_iter()
-        .map(|r| r.unwrap_or_else(|| Err(anyhow!("a figure thread stopped"))))
+    FigureKind::ALL
+        .par_iter()
+        .map(|&kind| write_figure(kind, input, out))
         .collect()
 }
 

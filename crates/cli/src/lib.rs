@@ -4,6 +4,7 @@
 //! that they can be unit-tested on synthetic [`LogRow`](supertwist_sim::LogRow)s:
 //! - [`output`]: the output directory (the `.supertwist` marker, refusing foreign directories)
 //!   and atomic writes (temp file in the same directory, then rename);
+//! - [`pipeline`]: a log sink whose writing runs on a thread of its own;
 //! - [`tee`]: the log sink that streams CSV and keeps a decimated copy in memory for figures;
 //! - [`figures`]: the paper's Figures 1–7 in SVG and PNG (plotters);
 //! - [`chart`]: what the run and campaign figures share (font, axis style, rendering, min/max
@@ -30,6 +31,7 @@ pub mod figures;
 pub mod link;
 pub mod output;
 pub mod perturbation;
+pub mod pipeline;
 pub mod report;
 pub mod run;
 pub mod tee;

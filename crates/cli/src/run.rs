@@ -17,6 +17,7 @@
 use crate::figures::{self, FigureInput};
 use crate::link::params;
 use crate::output::OutDir;
+use crate::pipeline;
 use crate::report::{self, ReportInput};
 use crate::tee::{TeeSink, DEFAULT_MEMORY_ROWS};
 use crate::ulog::UlogSink;
@@ -129,6 +130,10 @@ pub fn default_out_dir(scenario: &Scenario) -> PathBuf {
 
 /// Runs the scenario and writes every output. Returns an error only for I/O and drawing
 /// failures; a flight that did not complete is an `Ok` outcome with that status.
+///
+/// `log.csv` and `log.ulg` are each written by a thread of their own, fed in chunks while the
+/// simulation runs ([`crate::pipeline`]); once it ends, the figures, `scenario.toml` and the
+/// report are drawn and written while those threads finish, and `summary.json` comes last.
 pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
     let start = Instant::now();
     let scenario = &loaded.scenario;
@@ -138,97 +143,112 @@ pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
         .unwrap_or_else(|| default_out_dir(scenario));
     let out = OutDir::prepare(&out_path, args.force)?;
 
-    // log.csv, streamed into a temp file through the tee.
+    // log.csv and log.ulg, each into a temp file, committed by its writer thread.
     let mut log_file = out.create("log.csv")?;
     let log_path = out.file("log.csv");
-    let mut csv = CsvSink::new(log_file.take_file())
+    let csv = CsvSink::new(log_file.take_file())
         .with_context(|| format!("cannot write {}", log_path.display()))?;
-    // log.ulg, the same rows.
     let mut ulog_file = out.create("log.ulg")?;
     let ulog_path = out.file("log.ulg");
     let max_thrust_n = 4.0 * scenario.vehicle.max_rotor_force();
-    let mut ulog = UlogSink::new(
+    let ulog = UlogSink::new(
         BufWriter::with_capacity(1 << 16, ulog_file.take_file()),
         &params::values(&scenario.controller_config()),
         scenario.home(),
         max_thrust_n,
     )
     .with_context(|| format!("cannot write {}", ulog_path.display()))?;
-    let mut both = BothSinks {
-        csv: &mut csv,
-        ulog: &mut ulog,
-    };
-    let mut tee = TeeSink::new(
-        &mut both,
-        args.log_every,
-        scenario.duration_s(),
-        DEFAULT_MEMORY_ROWS,
-    );
-    let mut progress = Progress::new(args.progress, &scenario.name);
-    let mut on_progress = |t: f64, d: f64| progress.update(t, d);
-    // The scenario's [sensors] (perfect by default), seeded from [sim] seed.
-    let result = supertwist_sim::run_with_sensors(
-        scenario,
-        &mut supertwist_sim::SensorSuite::for_scenario(scenario),
-        &mut tee,
-        RunOptions {
-            log_every: 1,
-            progress: Some(&mut on_progress),
-        },
-    );
-    progress.finish();
-    tee.finish()
-        .with_context(|| format!("cannot write {}", log_path.display()))?;
-    let log_rows = tee.rows_forwarded();
-    let rows = tee.into_rows();
-    let file = csv
-        .finish()
-        .with_context(|| format!("cannot write {}", log_path.display()))?;
-    file.sync_all()
-        .with_context(|| format!("cannot write {}", log_path.display()))?;
-    log_file.commit()?;
-    let file = ulog
-        .finish()
-        .and_then(|w| w.into_inner().map_err(|e| e.into_error()))
-        .with_context(|| format!("cannot write {}", ulog_path.display()))?;
-    file.sync_all()
-        .with_context(|| format!("cannot write {}", ulog_path.display()))?;
-    ulog_file.commit()?;
 
-    // Figures.
-    let switches: Vec<f64> = result.switches.iter().map(|s| s.t_s).collect();
-    let figs = figures::write_all(
-        &FigureInput {
+    std::thread::scope(|scope| {
+        let (mut csv, csv_writer) = pipeline::spawn(scope, csv, move |csv| {
+            let file = csv.finish()?;
+            file.sync_all()?;
+            log_file.commit()
+        });
+        let (mut ulog, ulog_writer) = pipeline::spawn(scope, ulog, move |ulog| {
+            let file = ulog.finish()?.into_inner().map_err(|e| e.into_error())?;
+            file.sync_all()?;
+            ulog_file.commit()
+        });
+        let mut both = BothSinks {
+            csv: &mut csv,
+            ulog: &mut ulog,
+        };
+        let mut tee = TeeSink::new(
+            &mut both,
+            args.log_every,
+            scenario.duration_s(),
+            DEFAULT_MEMORY_ROWS,
+        );
+        let mut progress = Progress::new(args.progress, &scenario.name);
+        let mut on_progress = |t: f64, d: f64| progress.update(t, d);
+        // The scenario's [sensors] (perfect by default), seeded from [sim] seed.
+        let result = supertwist_sim::run_with_sensors(
+            scenario,
+            &mut supertwist_sim::SensorSuite::for_scenario(scenario),
+            &mut tee,
+            RunOptions {
+                log_every: 1,
+                progress: Some(&mut on_progress),
+            },
+        );
+        progress.finish();
+        let tee_finished = tee.finish();
+        let log_rows = tee.rows_forwarded();
+        let rows = tee.into_rows();
+        // Close both channels; the writers finish in the background. A failure to send shows
+        // as the writer's own error, from join.
+        let sent = (tee_finished, csv.finish(), ulog.finish());
+
+        // Figures, scenario.toml and the report, while the logs are finished.
+        let switches: Vec<f64> = result.switches.iter().map(|s| s.t_s).collect();
+        let input = FigureInput {
             scenario: &scenario.name,
             rows: &rows,
             switches: &switches,
             wind_intervals: &result.wind_intervals,
             force_limit_n: result.motor_force_limit_n,
-        },
-        &out,
-    )?;
+        };
+        let (figs, toml) = rayon::join(
+            || figures::write_all(&input, &out),
+            || out.write("scenario.toml", scenario.to_toml_string().as_bytes()),
+        );
+        let figs = figs?;
+        toml?;
+        let mut summary = summary_json(&result, loaded, args.log_every, log_rows)?;
+        let page = report::render(&ReportInput {
+            scenario: &scenario.name,
+            origin: &loaded.origin,
+            scenario_toml: &loaded.text,
+            summary: &summary,
+            figures: &figs,
+        });
+        out.write("report.html", page.as_bytes())?;
 
-    out.write("scenario.toml", scenario.to_toml_string().as_bytes())?;
+        csv_writer
+            .join()
+            .with_context(|| format!("cannot write {}", log_path.display()))?;
+        ulog_writer
+            .join()
+            .with_context(|| format!("cannot write {}", ulog_path.display()))?;
+        sent.0
+            .and(sent.1)
+            .with_context(|| format!("cannot write {}", log_path.display()))?;
+        sent.2
+            .with_context(|| format!("cannot write {}", ulog_path.display()))?;
 
-    let mut summary = summary_json(&result, loaded, args.log_every, log_rows)?;
-    let page = report::render(&ReportInput {
-        scenario: &scenario.name,
-        origin: &loaded.origin,
-        scenario_toml: &loaded.text,
-        summary: &summary,
-        figures: &figs,
-    });
-    out.write("report.html", page.as_bytes())?;
-    let total_wall_s = start.elapsed().as_secs_f64();
-    summary["total_wall_s"] = json!(total_wall_s);
-    let text = serde_json::to_string_pretty(&summary).context("cannot serialise the summary")?;
-    out.write("summary.json", text.as_bytes())?;
+        let total_wall_s = start.elapsed().as_secs_f64();
+        summary["total_wall_s"] = json!(total_wall_s);
+        let text =
+            serde_json::to_string_pretty(&summary).context("cannot serialise the summary")?;
+        out.write("summary.json", text.as_bytes())?;
 
-    Ok(RunOutcome {
-        result,
-        out_dir: out_path,
-        log_rows,
-        total_wall_s,
+        Ok(RunOutcome {
+            result,
+            out_dir: out_path,
+            log_rows,
+            total_wall_s,
+        })
     })
 }
 
