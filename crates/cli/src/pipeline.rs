@@ -45,14 +45,15 @@ pub struct Writer<'scope> {
     handle: ScopedJoinHandle<'scope, Result<()>>,
 }
 
-/// Starts a writer thread in `scope` that records into `sink`, then, once the
+/// Starts a writer thread named `name` in `scope` that records into `sink`, then, once the
 /// [`ThreadedSink`] returned with it is finished, calls `finish(sink)` there (to flush, sync and
-/// commit the file).
+/// commit the file). Errors if the system cannot start a thread.
 pub fn spawn<'scope, 'env, S>(
     scope: &'scope Scope<'scope, 'env>,
+    name: &str,
     mut sink: S,
     finish: impl FnOnce(S) -> Result<()> + Send + 'scope,
-) -> (ThreadedSink, Writer<'scope>)
+) -> Result<(ThreadedSink, Writer<'scope>)>
 where
     S: LogSink + Send + 'scope,
 {
@@ -64,7 +65,7 @@ where
         // The pool holds every chunk; try_send cannot fail on a channel of that capacity.
         let _ = to_pool.try_send(Vec::with_capacity(CHUNK_ROWS));
     }
-    let handle = scope.spawn(move || -> Result<()> {
+    let work = move || -> Result<()> {
         for message in from_sim {
             match message {
                 Message::Rows(mut rows) => {
@@ -79,13 +80,17 @@ where
             }
         }
         finish(sink)
-    });
+    };
+    let handle = std::thread::Builder::new()
+        .name(name.to_string())
+        .spawn_scoped(scope, work)
+        .map_err(|e| anyhow!("cannot start the {name} writer thread: {e}"))?;
     let sink = ThreadedSink {
         chunk: Vec::with_capacity(CHUNK_ROWS),
         to_writer,
         pool,
     };
-    (sink, Writer { handle })
+    Ok((sink, Writer { handle }))
 }
 
 fn writer_stopped() -> io::Error {
@@ -165,10 +170,11 @@ mod tests {
         let n = 3 * CHUNK_ROWS + 17;
         let mut got = Vec::new();
         std::thread::scope(|s| {
-            let (mut sink, writer) = spawn(s, Seen(Vec::new()), |seen| {
+            let (mut sink, writer) = spawn(s, "test", Seen(Vec::new()), |seen| {
                 got = seen.0;
                 Ok(())
-            });
+            })
+            .unwrap();
             for i in 0..n {
                 sink.record(&row(i as f64)).unwrap();
                 if i == 5 || i == 2000 {
@@ -193,10 +199,11 @@ mod tests {
         let mut count = 0;
         std::thread::scope(|s| {
             let inner = MemorySink::with_capacity(10);
-            let (mut sink, writer) = spawn(s, inner, |m| {
+            let (mut sink, writer) = spawn(s, "test", inner, |m| {
                 count = m.rows.len();
                 Ok(())
-            });
+            })
+            .unwrap();
             for i in 0..5000 {
                 sink.record(&row(i as f64)).unwrap();
             }
@@ -222,7 +229,7 @@ mod tests {
     #[test]
     fn a_failing_writer_stops_the_sender_and_reports_its_error() {
         std::thread::scope(|s| {
-            let (mut sink, writer) = spawn(s, Failing(0), |_| Ok(()));
+            let (mut sink, writer) = spawn(s, "test", Failing(0), |_| Ok(())).unwrap();
             let mut failed = false;
             for i in 0..100 * CHUNK_ROWS {
                 if sink.record(&row(i as f64)).is_err() {

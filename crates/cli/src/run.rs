@@ -160,16 +160,16 @@ pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
     .with_context(|| format!("cannot write {}", ulog_path.display()))?;
 
     std::thread::scope(|scope| {
-        let (mut csv, csv_writer) = pipeline::spawn(scope, csv, move |csv| {
+        let (mut csv, csv_writer) = pipeline::spawn(scope, "log.csv", csv, move |csv| {
             let file = csv.finish()?;
             file.sync_all()?;
             log_file.commit()
-        });
-        let (mut ulog, ulog_writer) = pipeline::spawn(scope, ulog, move |ulog| {
+        })?;
+        let (mut ulog, ulog_writer) = pipeline::spawn(scope, "log.ulg", ulog, move |ulog| {
             let file = ulog.finish()?.into_inner().map_err(|e| e.into_error())?;
             file.sync_all()?;
             ulog_file.commit()
-        });
+        })?;
         let mut both = BothSinks {
             csv: &mut csv,
             ulog: &mut ulog,

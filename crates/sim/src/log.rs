@@ -301,10 +301,10 @@ pub const CSV_LINE_MAX_LEN: usize = CSV_COLUMNS * (F64_MAX_LEN + 1) + 16;
 
 /// Writes `v` into `buf` as `format!("{v}")` does (Rust's `Display`: the shortest digits that
 /// parse back to `v`, in plain decimal notation, `NaN`, `inf`, `-inf`, `-0`) and returns the
-/// text. The digits come from `ryu`, several times faster than the generic formatting path;
-/// only their placement is done here. The text always parses back to exactly `v`. It is
-/// byte-identical to `Display` except when two shortest candidates are equally near `v` (a
-/// tie): `ryu` then takes the even last digit, `Display` the upper one.
+/// text. The digits come from `zmij` (shortest round-trip, like `ryu`), several times faster
+/// than the generic formatting path; only their placement is done here. The text always parses
+/// back to exactly `v`. It is byte-identical to `Display` except when two shortest candidates
+/// are equally near `v` (a tie): `zmij` then takes the even last digit, `Display` the upper one.
 pub fn format_f64(v: f64, buf: &mut [u8; F64_MAX_LEN]) -> &[u8] {
     if !v.is_finite() || v == 0.0 {
         let text: &[u8] = if v.is_nan() {
@@ -321,14 +321,21 @@ pub fn format_f64(v: f64, buf: &mut [u8; F64_MAX_LEN]) -> &[u8] {
         buf[..text.len()].copy_from_slice(text);
         return &buf[..text.len()];
     }
-    let mut ryu_buf = ryu::Buffer::new();
-    let text = ryu_buf.format_finite(v).as_bytes();
+    let mut digits_buf = zmij::Buffer::new();
+    let text = digits_buf.format_finite(v).as_bytes();
+    // An exponent (`e-7`, `e300`) is within the last six bytes.
+    if !text.iter().rev().take(6).any(|&c| c == b'e') {
+        // Plain decimal already (`d.ddd`, `0.000ddd`, `ddd.0`): as Display, but for the `.0`
+        // of a whole number.
+        let text = text.strip_suffix(b".0").unwrap_or(text);
+        buf[..text.len()].copy_from_slice(text);
+        return &buf[..text.len()];
+    }
     let (negative, text) = match text.split_first() {
         Some((b'-', rest)) => (true, rest),
         _ => (false, text),
     };
-    // ryu writes `d.ddd`, `0.000ddd`, `ddd.0` or `d.ddde±x`: collect the digits and where the
-    // decimal point falls among them.
+    // `d.ddde±x`: collect the digits and where the decimal point falls among them.
     let (mantissa, exponent) = match text.iter().position(|&c| c == b'e') {
         Some(i) => {
             let e = std::str::from_utf8(&text[i + 1..])
