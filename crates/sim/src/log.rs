@@ -173,9 +173,13 @@ impl LogRow {
     /// [`CSV_LINE_MAX_LEN`] bytes).
     pub fn append_csv(&self, out: &mut Vec<u8>) {
         let mut buf = [0u8; F64_MAX_LEN];
+        let mut digits = zmij::Buffer::new();
         let _ = self.for_each_csv_field(|field| -> io::Result<()> {
             match field {
-                Field::Num(v) => out.extend_from_slice(format_f64(v, &mut buf)),
+                Field::Num(v) => match plain_decimal(v, &mut digits) {
+                    Some(text) => out.extend_from_slice(text),
+                    None => out.extend_from_slice(format_f64(v, &mut buf)),
+                },
                 Field::Text(t) => out.extend_from_slice(t),
             }
             Ok(())
@@ -299,6 +303,21 @@ pub const F64_MAX_LEN: usize = 340;
 /// Longest CSV line of a [`LogRow`]: every number at its longest, plus the mode and flags.
 pub const CSV_LINE_MAX_LEN: usize = CSV_COLUMNS * (F64_MAX_LEN + 1) + 16;
 
+/// The text of `v` as [`format_f64`] writes it, when `zmij` already writes it in plain decimal
+/// notation (the common case: 1e-5 ≤ |v| < 1e16), straight from `digits`; `None` otherwise.
+fn plain_decimal(v: f64, digits: &mut zmij::Buffer) -> Option<&[u8]> {
+    if !v.is_finite() || v == 0.0 {
+        return None;
+    }
+    let text = digits.format_finite(v).as_bytes();
+    // An exponent (`e-7`, `e300`) is within the last six bytes.
+    if text.iter().rev().take(6).any(|&c| c == b'e') {
+        return None;
+    }
+    // As Display, but for the `.0` of a whole number.
+    Some(text.strip_suffix(b".0").unwrap_or(text))
+}
+
 /// Writes `v` into `buf` as `format!("{v}")` does (Rust's `Display`: the shortest digits that
 /// parse back to `v`, in plain decimal notation, `NaN`, `inf`, `-inf`, `-0`) and returns the
 /// text. The digits come from `zmij` (shortest round-trip, like `ryu`), several times faster
@@ -322,15 +341,11 @@ pub fn format_f64(v: f64, buf: &mut [u8; F64_MAX_LEN]) -> &[u8] {
         return &buf[..text.len()];
     }
     let mut digits_buf = zmij::Buffer::new();
-    let text = digits_buf.format_finite(v).as_bytes();
-    // An exponent (`e-7`, `e300`) is within the last six bytes.
-    if !text.iter().rev().take(6).any(|&c| c == b'e') {
-        // Plain decimal already (`d.ddd`, `0.000ddd`, `ddd.0`): as Display, but for the `.0`
-        // of a whole number.
-        let text = text.strip_suffix(b".0").unwrap_or(text);
+    if let Some(text) = plain_decimal(v, &mut digits_buf) {
         buf[..text.len()].copy_from_slice(text);
         return &buf[..text.len()];
     }
+    let text = digits_buf.format_finite(v).as_bytes();
     let (negative, text) = match text.split_first() {
         Some((b'-', rest)) => (true, rest),
         _ => (false, text),

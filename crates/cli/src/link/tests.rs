@@ -155,6 +155,14 @@ fn params(head: &[f32]) -> [f32; 7] {
     p
 }
 
+/// The events of a controller update that changed the mode.
+fn mode_changed(from: FlightMode, to: FlightMode, reason: ModeReason) -> Events {
+    Events {
+        mode_changed: Some((from, to, reason)),
+        ..Default::default()
+    }
+}
+
 fn set_mode_cmd(mode: u8) -> MavMessage {
     cmd_long(MavCmd::MAV_CMD_DO_SET_MODE, params(&[1.0, mode as f32]))
 }
@@ -312,28 +320,22 @@ fn mode_change_event_accepts_and_reports_failsafes() {
     take_all(&mut link);
     link.note_events(
         0.01,
-        &Events {
-            mode_changed: Some((
-                FlightMode::Manual,
-                FlightMode::Altitude,
-                ModeReason::Requested,
-            )),
-            ..Default::default()
-        },
+        &mode_changed(
+            FlightMode::Manual,
+            FlightMode::Altitude,
+            ModeReason::Requested,
+        ),
     );
     let msgs = drain(&mut link);
     assert_eq!(acks(&msgs)[0].1, MavResult::MAV_RESULT_ACCEPTED);
     assert_eq!(texts(&msgs), vec!["mode manual -> altitude (requested)"]);
     link.note_events(
         5.0,
-        &Events {
-            mode_changed: Some((
-                FlightMode::GpsFixed,
-                FlightMode::Altitude,
-                ModeReason::NoPositionFix,
-            )),
-            ..Default::default()
-        },
+        &mode_changed(
+            FlightMode::GpsFixed,
+            FlightMode::Altitude,
+            ModeReason::NoPositionFix,
+        ),
     );
     let msgs = drain(&mut link);
     assert!(acks(&msgs).is_empty());
