@@ -52,7 +52,11 @@ fn diff(path: &str, got: &Value, want: &Value, out: &mut Vec<String>) {
 
 #[test]
 fn forest_fire_metrics_match_the_stored_reference() {
-    let result = run(&Scenario::forest_fire(), &mut NullSink, RunOptions::default());
+    let result = run(
+        &Scenario::forest_fire(),
+        &mut NullSink,
+        RunOptions::default(),
+    );
     let got = serde_json::to_value(&result).unwrap();
     if std::env::var_os("SUPERTWIST_BLESS").is_some() {
         std::fs::write(REFERENCE, serde_json::to_string_pretty(&got).unwrap()).unwrap();
