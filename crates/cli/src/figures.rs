@@ -456,10 +456,14 @@ where
             ))?;
             legend.push(LegendEntry::new(&s.label, Mark::Dashed(s.color, 1)));
         } else {
-            chart.draw_series(LineSeries::new(
-                pts.iter().copied(),
-                s.color.stroke_width(2),
-            ))?;
+            // One path per segment, not one polyline: the min/max decimation turns back within
+            // each pixel column, and plotters' bitmap backend joins a thick polyline with
+            // unbounded miters, which at those reversals drew long spikes across the panel.
+            let style = s.color.stroke_width(2);
+            chart.draw_series(
+                pts.windows(2)
+                    .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+            )?;
             legend.push(LegendEntry::new(&s.label, Mark::Line(s.color, 2)));
         }
     }
