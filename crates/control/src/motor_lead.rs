@@ -98,6 +98,11 @@ pub const LEAD_BANDWIDTH_RATIO: Real = 5.0;
 /// extreme); and on the simulator's random-switching campaign it does not yet keep every run
 /// upright (module docs, # Limits).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum AttitudeLaw {
     /// The paper's explicit STA, eq. (9)–(17), with the rotor commands of the mixer sent as they
     /// are.

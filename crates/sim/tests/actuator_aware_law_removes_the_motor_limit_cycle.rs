@@ -7,8 +7,8 @@
 //! and ≤ 0.3°. The paper's law, still selectable, keeps its cycle on the same mission (at least
 //! ten times the new law's roll and pitch).
 
+use supertwist_control::AttitudeLaw as AttitudeLawSetting;
 use supertwist_sim::chattering::WindowChattering;
-use supertwist_sim::scenario::AttitudeLawSetting;
 use supertwist_sim::{run, NullSink, RunOptions, RunResult, Scenario};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -18,7 +18,7 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 fn fly(plant: f64, nominal: f64, law: AttitudeLawSetting) -> RunResult {
     let mut s = Scenario::forest_fire();
     s.vehicle.motor_natural_freq = plant;
-    s.controller.nominal.motor_natural_freq = nominal;
+    s.controller.vehicle.motor_natural_freq = nominal;
     s.controller.attitude_law = law;
     run(&s, &mut NullSink, RunOptions::default())
 }
