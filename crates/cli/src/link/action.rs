@@ -64,10 +64,16 @@ impl Default for LinkConfig {
 pub enum Action {
     /// Switch to this flight mode (SET_MODE or DO_SET_MODE): the controller's `mode_request`.
     SetMode(FlightMode),
+    /// Hold the current point (AUTO.LOITER): GPS fixed, entered where the vehicle is.
+    Hold,
     /// Arm the motors (COMPONENT_ARM_DISARM, param1 = 1).
     Arm,
-    /// Disarm the motors (COMPONENT_ARM_DISARM, param1 = 0).
-    Disarm,
+    /// Disarm the motors (COMPONENT_ARM_DISARM, param1 = 0); `force` (param2 = 21196, PX4's
+    /// code) disarms in flight too.
+    Disarm {
+        /// Disarm even in flight.
+        force: bool,
+    },
     /// Take off to this height above home, m (NAV_TAKEOFF).
     Takeoff {
         /// Target height above home, m.
@@ -79,8 +85,9 @@ pub enum Action {
     ReturnToLaunch,
     /// Start the loaded mission (MISSION_START).
     MissionStart,
-    /// A complete, validated mission was uploaded (local ENU about home).
-    SetMission(Vec<MissionItem>),
+    /// A complete, validated mission was uploaded (local ENU about home), with the ground
+    /// station's numbers of its items.
+    SetMission(Vec<MissionItem>, ItemNumbers),
     /// Make this item the active one (MISSION_SET_CURRENT).
     SetCurrent(u16),
     /// Remove the mission (MISSION_CLEAR_ALL, or an upload of 0 items).
@@ -97,6 +104,33 @@ pub enum Action {
         /// The controller configuration with the change applied.
         config: Box<ControllerConfig>,
     },
+}
+
+/// The ground station's numbers of the controller's mission items (its missions hold DO and
+/// CONDITION items the controller does not fly; see
+/// [`crate::mission_file::convert_mission`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ItemNumbers {
+    /// For each controller item, the ground station's item it came from (MISSION_CURRENT).
+    pub seq: Vec<u16>,
+    /// For each controller item, the last ground-station item it completes
+    /// (MISSION_ITEM_REACHED), covering the DO items that follow it.
+    pub reached_seq: Vec<u16>,
+    /// Camera and gimbal items: (the controller item they follow, or `None` before the first;
+    /// ground-station item; command name).
+    pub payload: Vec<(Option<usize>, u16, &'static str)>,
+}
+
+impl ItemNumbers {
+    /// The numbers of a mission the ground station numbers as the controller does.
+    pub fn identity(len: usize) -> Self {
+        let seq: Vec<u16> = (0..len.min(u16::MAX as usize) as u16).collect();
+        Self {
+            reached_seq: seq.clone(),
+            seq,
+            payload: Vec::new(),
+        }
+    }
 }
 
 /// Identifies an action for [`Link::complete`].

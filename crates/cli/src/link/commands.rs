@@ -15,31 +15,65 @@ use mavlink::{
 use supertwist_control::{FlightMode, Real, Sticks};
 
 use super::{
-    telemetry, AckKind, Action, Link, PendingAction, MAX_TAKEOFF_ALT_M, MIN_TAKEOFF_ALT_M,
+    px4_mode::Px4Mode, telemetry, AckKind, Action, Link, PendingAction, MAX_TAKEOFF_ALT_M,
+    MIN_TAKEOFF_ALT_M,
 };
 
 impl Link {
-    pub(super) fn request_mode(&mut self, from: (u8, u8), number: f64) {
-        let mode = if number.fract() == 0.0 && (0.0..=255.0).contains(&number) {
-            FlightMode::from_number(number as u8)
-        } else {
-            None
+    /// A mode request in PX4's encoding (main and sub mode, see [`Px4Mode`]), from SET_MODE
+    /// or DO_SET_MODE. MANUAL, ALTCTL, POSCTL and AUTO.MISSION are the controller's mode
+    /// requests; AUTO.LOITER holds the current point; AUTO.TAKEOFF, AUTO.RTL and AUTO.LAND are
+    /// the take-off (to the default take-off altitude), return and land commands.
+    pub(super) fn request_mode(&mut self, from: (u8, u8), main: f64, sub: f64) {
+        let byte = |v: f64| (v.fract() == 0.0 && (0.0..=255.0).contains(&v)).then_some(v as u8);
+        let mode = match (byte(main), byte(sub)) {
+            (Some(m), Some(s)) => Px4Mode::from_main_sub(m, s),
+            (Some(m), None) if sub.is_nan() => Px4Mode::from_main_sub(m, 0),
+            _ => None,
+        };
+        let cmd = MavCmd::MAV_CMD_DO_SET_MODE;
+        let ack = |mode: Option<FlightMode>, what: &str| {
+            Some(AckKind::Command {
+                cmd,
+                to: from,
+                mode,
+                what: what.to_string(),
+            })
         };
         match mode {
-            Some(m) => self.push_action(
-                Action::SetMode(m),
-                Some(AckKind::Command {
-                    cmd: MavCmd::MAV_CMD_DO_SET_MODE,
-                    to: from,
-                    mode: Some(m),
-                    what: format!("mode {}", m.name()),
-                }),
+            Some(
+                m @ (Px4Mode::Manual | Px4Mode::Altctl | Px4Mode::Posctl | Px4Mode::AutoMission),
+            ) => {
+                let f = m.flight_mode();
+                // Named as the controller's events name it, so that a refusal reported both
+                // ways reaches the pilot once.
+                self.push_action(
+                    Action::SetMode(f),
+                    ack(Some(f), &format!("mode {}", f.name())),
+                )
+            }
+            Some(Px4Mode::AutoLoiter) => self.push_action(
+                Action::Hold,
+                ack(Some(FlightMode::GpsFixed), "mode gps_fixed"),
             ),
+            Some(Px4Mode::AutoTakeoff) => self.push_action(
+                Action::Takeoff {
+                    alt_m: self.takeoff_alt_m(),
+                },
+                ack(None, "mode AUTO.TAKEOFF"),
+            ),
+            Some(Px4Mode::AutoRtl) => {
+                self.push_action(Action::ReturnToLaunch, ack(None, "mode AUTO.RTL"))
+            }
+            Some(Px4Mode::AutoLand) => self.push_action(Action::Land, ack(None, "mode AUTO.LAND")),
             None => self.deny_now(
-                MavCmd::MAV_CMD_DO_SET_MODE,
+                cmd,
                 from,
                 "set mode",
-                &format!("unknown mode {number} (0 manual, 1 altitude, 2 gps_fixed, 3 autonomous)"),
+                &format!(
+                    "unknown mode (main {main}, sub {sub}); PX4 modes: MANUAL 1, ALTCTL 2, \
+                     POSCTL 3, AUTO 4 with TAKEOFF 2, LOITER 3, MISSION 4, RTL 5, LAND 6"
+                ),
             ),
         }
     }
@@ -62,7 +96,8 @@ impl Link {
                 if p[0] == 1.0 {
                     self.push_action(Action::Arm, Some(command("arm")));
                 } else if p[0] == 0.0 {
-                    self.push_action(Action::Disarm, Some(command("disarm")));
+                    let force = p[1] == FORCE_ARM_DISARM;
+                    self.push_action(Action::Disarm { force }, Some(command("disarm")));
                 } else {
                     self.deny_now(
                         cmd,
@@ -83,13 +118,13 @@ impl Link {
                         "param1 needs MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, param2 the mode number",
                     );
                 } else {
-                    self.request_mode(from, p[1]);
+                    self.request_mode(from, p[1], p[2]);
                 }
             }
             MavCmd::MAV_CMD_NAV_TAKEOFF => {
                 let home_alt = self.local.home().alt_m;
                 let (alt, how) = if p[6].is_nan() {
-                    (self.cfg.default_takeoff_alt_m, "default")
+                    (self.takeoff_alt_m(), "default")
                 } else {
                     match frame {
                         Some(
@@ -123,20 +158,38 @@ impl Link {
             MavCmd::MAV_CMD_MISSION_START => {
                 self.push_action(Action::MissionStart, Some(command("mission start")))
             }
-            MavCmd::MAV_CMD_REQUEST_MESSAGE => {
-                let id = p[0];
-                if id == AUTOPILOT_VERSION_DATA::ID as f64 {
+            MavCmd::MAV_CMD_REQUEST_MESSAGE => match self.message_now(p[0]) {
+                Some(msg) => {
                     self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
-                    self.push(autopilot_version());
-                } else if id == mavlink::dialects::common::HOME_POSITION_DATA::ID as f64 {
-                    self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
-                    self.push(telemetry::home_position(&self.last));
-                } else if id == mavlink::dialects::common::HEARTBEAT_DATA::ID as f64 {
-                    self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
-                    self.push(telemetry::heartbeat(&self.last));
-                } else {
-                    self.ack(cmd, MavResult::MAV_RESULT_UNSUPPORTED, from);
+                    self.push(msg);
                 }
+                None => self.ack(cmd, MavResult::MAV_RESULT_UNSUPPORTED, from),
+            },
+            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL => {
+                let id = p[0];
+                let stream = telemetry::Stream::ALL
+                    .into_iter()
+                    .find(|s| s.message_id() as f64 == id);
+                match stream {
+                    Some(s) if p[1].is_finite() => {
+                        // PX4's reading: -1 off, 0 the default rate, otherwise the interval, µs.
+                        let hz = if p[1] < 0.0 {
+                            0.0
+                        } else if p[1] == 0.0 {
+                            s.rate(&self.cfg.rates)
+                        } else {
+                            1e6 / p[1]
+                        };
+                        self.sched.set_rate(s, hz, crate::ulog::micros(self.now_s));
+                        self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
+                    }
+                    Some(_) => self.ack(cmd, MavResult::MAV_RESULT_DENIED, from),
+                    None => self.ack(cmd, MavResult::MAV_RESULT_UNSUPPORTED, from),
+                }
+            }
+            MavCmd::MAV_CMD_GET_HOME_POSITION => {
+                self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
+                self.push(telemetry::home_position(&self.last));
             }
             MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES => {
                 self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
@@ -181,6 +234,30 @@ impl Link {
             return;
         }
         self.push_action(Action::Sticks(self.sticks), None);
+    }
+}
+
+/// COMPONENT_ARM_DISARM param2 that forces the command (PX4 and ArduPilot: 21196).
+pub const FORCE_ARM_DISARM: f64 = 21196.0;
+
+impl Link {
+    /// The message REQUEST_MESSAGE asks for by id, built now: AUTOPILOT_VERSION, HOME_POSITION,
+    /// GPS_GLOBAL_ORIGIN, and every telemetry stream. `None` for other ids.
+    fn message_now(&self, id: f64) -> Option<MavMessage> {
+        use mavlink::dialects::common::{GPS_GLOBAL_ORIGIN_DATA, HOME_POSITION_DATA};
+        if id == AUTOPILOT_VERSION_DATA::ID as f64 {
+            return Some(autopilot_version());
+        }
+        if id == HOME_POSITION_DATA::ID as f64 {
+            return Some(telemetry::home_position(&self.last));
+        }
+        if id == GPS_GLOBAL_ORIGIN_DATA::ID as f64 {
+            return Some(telemetry::gps_global_origin(&self.last));
+        }
+        let s = telemetry::Stream::ALL
+            .into_iter()
+            .find(|s| s.message_id() as f64 == id)?;
+        Some(self.stream_message(s))
     }
 }
 

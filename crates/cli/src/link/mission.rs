@@ -17,6 +17,7 @@
 // `Real` is f64 by default and f32 with control's `f32` feature: the casts are needed there.
 #![allow(clippy::unnecessary_cast)]
 
+use super::ItemNumbers;
 use mavlink::{
     dialects::common::{
         MavCmd, MavFrame, MavMessage, MavMissionResult, MavMissionType, MISSION_ACK_DATA,
@@ -229,6 +230,8 @@ pub enum Effect {
         to: (u8, u8),
         /// The mission, local ENU about home.
         items: Vec<MissionItem>,
+        /// The ground station's numbers of the items.
+        numbers: ItemNumbers,
         /// The items as received, for later downloads.
         raw: Vec<RawItem>,
     },
@@ -531,28 +534,54 @@ impl MissionProtocol {
             Some(i) if i.kind != ItemKind::ReturnToLaunch => [i.target.x as f64, i.target.y as f64],
             _ => [0.0, 0.0],
         };
-        match mission_file::item_from_raw(&raw, cx.local, prev_xy) {
+        // Each item is checked as it comes (so the ground station hears which one is bad);
+        // the mission is converted as a whole once complete (DO_JUMP, speeds and headings
+        // apply across items).
+        let checked =
+            mission_file::mavlink_item::check_command(&raw, up.count as usize).and_then(|()| {
+                if mission_file::mavlink_item::is_nav(raw.command)
+                    && raw.command != mission_file::mavlink_item::CMD_DELAY
+                {
+                    mission_file::item_from_raw(&raw, cx.local, prev_xy).map(Some)
+                } else {
+                    Ok(None)
+                }
+            });
+        let failed = |up_seq: u16, problem: mission_file::ItemProblem, out: &mut Vec<Effect>| {
+            out.push(Effect::Failed);
+            out.push(Effect::Send(mission_ack(
+                from,
+                mission_result(problem.kind),
+            )));
+            out.push(Effect::Warn(format!("mission item {up_seq}: {problem}")));
+        };
+        match checked {
             Err(problem) => {
                 self.upload = None;
-                out.push(Effect::Failed);
-                out.push(Effect::Send(mission_ack(
-                    from,
-                    mission_result(problem.kind),
-                )));
-                out.push(Effect::Warn(format!("mission item {seq}: {problem}")));
+                failed(seq, problem, out);
             }
             Ok(item) => {
                 up.raw.push(raw);
-                up.items.push(item);
+                if let Some(item) = item {
+                    up.items.push(item);
+                }
                 up.retries = 0;
                 up.deadline_s = cx.now_s + self.retry_s;
                 if up.raw.len() == up.count as usize {
                     let up = self.upload.take().expect("upload in progress");
-                    out.push(Effect::Commit {
-                        to: from,
-                        items: up.items,
-                        raw: up.raw,
-                    });
+                    match mission_file::convert_mission(&up.raw, cx.local) {
+                        Ok(c) => out.push(Effect::Commit {
+                            to: from,
+                            items: c.items,
+                            numbers: ItemNumbers {
+                                seq: c.seq,
+                                reached_seq: c.reached_seq,
+                                payload: c.payload,
+                            },
+                            raw: up.raw,
+                        }),
+                        Err((i, problem)) => failed(i as u16, problem, out),
+                    }
                 } else {
                     out.push(Effect::Send(up.request()));
                 }

@@ -43,6 +43,7 @@ pub mod codec;
 mod commands;
 pub mod mission;
 pub mod params;
+pub mod px4_mode;
 pub mod session;
 pub mod telemetry;
 pub mod transport;
@@ -67,7 +68,7 @@ use crate::{
 };
 
 pub use action::{
-    Action, ActionResult, LinkConfig, LinkStats, PendingAction, Token, COMPONENT_ID,
+    Action, ActionResult, ItemNumbers, LinkConfig, LinkStats, PendingAction, Token, COMPONENT_ID,
     MAX_TAKEOFF_ALT_M, MIN_TAKEOFF_ALT_M, SYSTEM_ID,
 };
 pub use codec::{Frame, RxCounters};
@@ -427,7 +428,11 @@ impl Link {
                         "base_mode needs MAV_MODE_FLAG_CUSTOM_MODE_ENABLED",
                     );
                 } else {
-                    self.request_mode(from, d.custom_mode as f64);
+                    self.request_mode(
+                        from,
+                        ((d.custom_mode >> 16) & 0xff) as f64,
+                        (d.custom_mode >> 24) as f64,
+                    );
                 }
             }
             MavMessage::COMMAND_LONG(d) => {
@@ -483,9 +488,15 @@ impl Link {
             MavMessage::PARAM_REQUEST_READ(d) => {
                 let found = if d.param_index >= 0 {
                     let i = d.param_index as usize;
-                    (i < params::PARAMS.len()).then_some(i)
+                    (i < param_count()).then_some(i)
                 } else {
-                    param_name(&d.param_id).and_then(|n| params::find(n).map(|(i, _)| i))
+                    param_name(&d.param_id).and_then(|n| {
+                        if n == TAKEOFF_ALT_PARAM {
+                            Some(params::PARAMS.len())
+                        } else {
+                            params::find(n).map(|(i, _)| i)
+                        }
+                    })
                 };
                 match found {
                     Some(i) => self.send_param(i),
@@ -498,17 +509,42 @@ impl Link {
     }
 
     fn send_param(&mut self, index: usize) {
-        let spec = &params::PARAMS[index];
+        let (value, name) = match params::PARAMS.get(index) {
+            Some(spec) => (spec.get(&self.controller), spec.name),
+            None => (self.cfg.default_takeoff_alt_m as f32, TAKEOFF_ALT_PARAM),
+        };
         self.push(MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
-            param_value: spec.get(&self.controller),
-            param_count: params::PARAMS.len() as u16,
+            param_value: value,
+            param_count: param_count() as u16,
             param_index: index as u16,
-            param_id: spec.name.into(),
+            param_id: name.into(),
             param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
         }));
     }
 
+    /// The take-off altitude of a NAV_TAKEOFF without one (param7 NaN) and of AUTO.TAKEOFF, m
+    /// above home: [`LinkConfig::default_takeoff_alt_m`], or as last set by `MIS_TAKEOFF_ALT`.
+    pub(super) fn takeoff_alt_m(&self) -> f64 {
+        self.cfg.default_takeoff_alt_m
+    }
+
     fn on_param_set(&mut self, id: &[u8; 16], value: f32) {
+        if param_name(id) == Some(TAKEOFF_ALT_PARAM) {
+            let v = value as f64;
+            if (MIN_TAKEOFF_ALT_M..=MAX_TAKEOFF_ALT_M).contains(&v) {
+                self.cfg.default_takeoff_alt_m = v;
+            } else {
+                self.statustext(
+                    Severity::MAV_SEVERITY_WARNING,
+                    &format!(
+                        "{TAKEOFF_ALT_PARAM}: {value} m is outside \
+                         {MIN_TAKEOFF_ALT_M}..{MAX_TAKEOFF_ALT_M} m"
+                    ),
+                );
+            }
+            self.send_param(params::PARAMS.len());
+            return;
+        }
         let Some((index, spec)) = param_name(id).and_then(params::find) else {
             self.stats.ignored += 1;
             let shown =
@@ -620,8 +656,13 @@ impl Link {
                 }
                 mission::Effect::Failed => self.stats.mission_failures += 1,
                 mission::Effect::Ignored => self.stats.ignored += 1,
-                mission::Effect::Commit { to, items, raw } => self.push_action(
-                    Action::SetMission(items),
+                mission::Effect::Commit {
+                    to,
+                    items,
+                    numbers,
+                    raw,
+                } => self.push_action(
+                    Action::SetMission(items, numbers),
                     Some(AckKind::Mission { to, commit: raw }),
                 ),
                 mission::Effect::Clear { to } => self.push_action(
@@ -666,11 +707,11 @@ impl Link {
         self.missions.tick(now, &mut self.effects);
         self.apply_effects();
         if let Some(c) = self.params_cursor {
-            let end = (c + self.cfg.params_per_tick.max(1)).min(params::PARAMS.len());
+            let end = (c + self.cfg.params_per_tick.max(1)).min(param_count());
             for i in c..end {
                 self.send_param(i);
             }
-            self.params_cursor = (end < params::PARAMS.len()).then_some(end);
+            self.params_cursor = (end < param_count()).then_some(end);
         }
         if !self.missions.stored().is_empty() && self.reported_index != Some(snapshot.mission_index)
         {
@@ -692,31 +733,35 @@ impl Link {
             if !due[i] {
                 continue;
             }
-            let msg = match s {
-                telemetry::Stream::Heartbeat => telemetry::heartbeat(snapshot),
-                telemetry::Stream::SysStatus => {
-                    let rx = &self.stats.rx;
-                    let total = rx.messages + rx.bad_crc + rx.unparsable + rx.unknown_messages;
-                    let frac = if total == 0 {
-                        0.0
-                    } else {
-                        (total - rx.messages) as f64 / total as f64
-                    };
-                    telemetry::sys_status(snapshot, frac)
-                }
-                telemetry::Stream::Attitude => telemetry::attitude(snapshot),
-                telemetry::Stream::LocalPosition => telemetry::local_position(snapshot),
-                telemetry::Stream::GlobalPosition => {
-                    telemetry::global_position(snapshot, &self.local)
-                }
-                telemetry::Stream::GpsRaw => telemetry::gps_raw(snapshot, &self.local),
-                telemetry::Stream::VfrHud => telemetry::vfr_hud(snapshot, &self.local),
-                telemetry::Stream::ExtendedSysState => telemetry::extended_sys_state(snapshot),
-                telemetry::Stream::MissionCurrent => {
-                    telemetry::mission_current(snapshot, self.missions.stored().len() as u16)
-                }
-            };
+            let msg = self.stream_message(*s);
             self.push(msg);
+        }
+    }
+
+    /// The message of one telemetry stream, now.
+    fn stream_message(&self, s: telemetry::Stream) -> MavMessage {
+        let snapshot = &self.last;
+        match s {
+            telemetry::Stream::Heartbeat => telemetry::heartbeat(snapshot),
+            telemetry::Stream::SysStatus => {
+                let rx = &self.stats.rx;
+                let total = rx.messages + rx.bad_crc + rx.unparsable + rx.unknown_messages;
+                let frac = if total == 0 {
+                    0.0
+                } else {
+                    (total - rx.messages) as f64 / total as f64
+                };
+                telemetry::sys_status(snapshot, frac)
+            }
+            telemetry::Stream::Attitude => telemetry::attitude(snapshot),
+            telemetry::Stream::LocalPosition => telemetry::local_position(snapshot),
+            telemetry::Stream::GlobalPosition => telemetry::global_position(snapshot, &self.local),
+            telemetry::Stream::GpsRaw => telemetry::gps_raw(snapshot, &self.local),
+            telemetry::Stream::VfrHud => telemetry::vfr_hud(snapshot, &self.local),
+            telemetry::Stream::ExtendedSysState => telemetry::extended_sys_state(snapshot),
+            telemetry::Stream::MissionCurrent => {
+                telemetry::mission_current(snapshot, self.missions.stored().len() as u16)
+            }
         }
     }
 
@@ -770,6 +815,15 @@ impl Link {
 /// The text of a mode refusal, shared by the event and acknowledgement paths.
 fn refusal_text(mode: FlightMode, reason: &str) -> String {
     format!("mode {} refused: {reason}", mode.name())
+}
+
+/// The link's own parameter, after the controller's [`params::PARAMS`]: the take-off altitude,
+/// m above home, under PX4's name (MAVSDK's `set_takeoff_altitude` sets it on a PX4 vehicle).
+pub const TAKEOFF_ALT_PARAM: &str = "MIS_TAKEOFF_ALT";
+
+/// Parameters a ground station sees: the controller's and [`TAKEOFF_ALT_PARAM`].
+fn param_count() -> usize {
+    params::PARAMS.len() + 1
 }
 
 fn param_name(id: &[u8; 16]) -> Option<&str> {

@@ -51,8 +51,9 @@ use supertwist_sim::{
 };
 
 use super::{
+    px4_mode::Px4Mode,
     transport::{TransportStats, UdpTransport},
-    Action, ActionResult, Link, LinkConfig, LinkStats, PendingAction, VehicleSnapshot,
+    Action, ActionResult, ItemNumbers, Link, LinkConfig, LinkStats, PendingAction, VehicleSnapshot,
 };
 
 /// Simulated time between two link ticks, s. Documented choice: 10 ms (100 Hz), four times the
@@ -214,6 +215,8 @@ enum Flying {
 pub struct Vehicle {
     /// The mission as the ground station knows it.
     mission: Vec<MissionItem>,
+    /// The ground station's numbers of its items.
+    numbers: ItemNumbers,
     flying: Flying,
     /// When the last MANUAL_CONTROL came, s of simulated time.
     sticks_at: Option<f64>,
@@ -221,6 +224,8 @@ pub struct Vehicle {
     max_thrust_n: f64,
     home: crate::frames::GeoPoint,
     last_index: u16,
+    /// The ground station's last mode request as a PX4 mode (reported in HEARTBEAT).
+    task: Option<Px4Mode>,
 }
 
 impl Vehicle {
@@ -229,12 +234,14 @@ impl Vehicle {
         let scenario = sim.scenario();
         Self {
             mission: sim.controller().mission().to_vec(),
+            numbers: ItemNumbers::identity(sim.controller().mission().len()),
             flying: Flying::Uploaded { offset: 0 },
             sticks_at: None,
             rc_lost: false,
             max_thrust_n: 4.0 * scenario.vehicle.max_rotor_force(),
             home: scenario.home(),
             last_index: 0,
+            task: None,
         }
     }
 
@@ -282,6 +289,28 @@ impl Vehicle {
         now_s: f64,
         action: Action,
     ) -> Option<ActionResult> {
+        let task = match &action {
+            Action::SetMode(m) => Some(Px4Mode::reported(*m, None)),
+            Action::Hold => Some(Px4Mode::AutoLoiter),
+            Action::Takeoff { .. } => Some(Px4Mode::AutoTakeoff),
+            Action::Land => Some(Px4Mode::AutoLand),
+            Action::ReturnToLaunch => Some(Px4Mode::AutoRtl),
+            Action::MissionStart => Some(Px4Mode::AutoMission),
+            _ => None,
+        };
+        let result = self.apply_action(sim, now_s, action);
+        if result.is_none() && task.is_some() {
+            self.task = task;
+        }
+        result
+    }
+
+    fn apply_action(
+        &mut self,
+        sim: &mut Simulation,
+        now_s: f64,
+        action: Action,
+    ) -> Option<ActionResult> {
         let here = sim.plant().state().position;
         let item = |kind, target: [f64; 3]| MissionItem {
             kind,
@@ -292,6 +321,12 @@ impl Vehicle {
             speed_mps: None,
         };
         match action {
+            Action::Hold => {
+                // GPS fixed holds the point where it is entered (already in GPS fixed: the
+                // point it holds).
+                sim.request_mode(FlightMode::GpsFixed);
+                None
+            }
             Action::SetMode(m) => {
                 if m == FlightMode::Autonomous && self.flying == Flying::Command {
                     // Back to the mission the ground station knows.
@@ -307,8 +342,8 @@ impl Vehicle {
                 sim.controller_mut().arm();
                 None
             }
-            Action::Disarm => {
-                if sim.controller().is_armed() && !sim.plant().state().on_ground {
+            Action::Disarm { force } => {
+                if !force && sim.controller().is_armed() && !sim.plant().state().on_ground {
                     return Some(ActionResult::Denied("in flight: land first".into()));
                 }
                 sim.controller_mut().disarm();
@@ -338,7 +373,7 @@ impl Vehicle {
                 sim.request_mode(FlightMode::Autonomous);
                 None
             }
-            Action::SetMission(items) => {
+            Action::SetMission(items, numbers) => {
                 if self.flying == Flying::Command {
                     // Keep flying the command; only check the mission.
                     let mut probe = sim.controller().clone();
@@ -351,24 +386,28 @@ impl Vehicle {
                     return Some(ActionResult::Denied(e));
                 }
                 self.mission = items;
+                self.numbers = numbers;
                 None
             }
             Action::SetCurrent(seq) => {
-                let i = seq as usize;
-                if i >= self.mission.len() {
+                // The first flown item at or after the ground station's item `seq`.
+                let Some(i) = self.numbers.seq.iter().position(|s| *s >= seq) else {
                     return Some(ActionResult::Denied(format!(
-                        "item {seq} does not exist ({} items)",
+                        "item {seq} does not exist or is not followed by a navigation item ({} \
+                         items flown)",
                         self.mission.len()
                     )));
-                }
+                };
                 let rest = self.mission[i..].to_vec();
-                if let Err(e) = self.load(sim, &rest, Flying::Uploaded { offset: seq }) {
+                let offset = i as u16;
+                if let Err(e) = self.load(sim, &rest, Flying::Uploaded { offset }) {
                     return Some(ActionResult::Failed(e));
                 }
                 None
             }
             Action::ClearMission => {
                 self.mission.clear();
+                self.numbers = ItemNumbers::default();
                 if let Err(e) = self.load(sim, &[], Flying::Uploaded { offset: 0 }) {
                     return Some(ActionResult::Failed(e));
                 }
@@ -408,7 +447,10 @@ impl Vehicle {
         let mut e = *ev;
         match self.flying {
             Flying::Uploaded { offset } => {
-                e.waypoint_reached = ev.waypoint_reached.map(|i| i.saturating_add(offset));
+                e.waypoint_reached = ev.waypoint_reached.map(|i| {
+                    let k = i.saturating_add(offset) as usize;
+                    self.numbers.reached_seq.get(k).copied().unwrap_or(k as u16)
+                });
             }
             Flying::Command => {
                 e.waypoint_reached = None;
@@ -424,10 +466,14 @@ impl Vehicle {
         let tel = sim.telemetry();
         let est = sim.estimate();
         let (index, complete) = match self.flying {
-            Flying::Uploaded { offset } => (
-                tel.mission_index.saturating_add(offset),
-                tel.mission_complete,
-            ),
+            Flying::Uploaded { offset } => {
+                let k = tel.mission_index.saturating_add(offset) as usize;
+                let seq = match self.numbers.seq.get(k) {
+                    Some(s) => *s,
+                    None => self.numbers.reached_seq.last().map_or(k as u16, |s| s + 1),
+                };
+                (seq, tel.mission_complete)
+            }
             Flying::Command => (self.last_index, false),
         };
         self.last_index = index;
@@ -456,6 +502,13 @@ impl Vehicle {
             mission_index: index,
             mission_complete: complete,
             home: self.home,
+            task: match (self.task, self.flying) {
+                // A finished take-off holds there, as PX4's AUTO.LOITER after AUTO.TAKEOFF.
+                (Some(Px4Mode::AutoTakeoff), Flying::Command) if tel.mission_complete => {
+                    Some(Px4Mode::AutoLoiter)
+                }
+                (t, _) => t,
+            },
         }
     }
 }
@@ -683,7 +736,7 @@ mod tests {
         assert!((z - 3.0).abs() < 0.3, "took off to {z} m");
         // Disarming in flight is refused.
         assert!(matches!(
-            v.apply(&mut sim, 6.0, Action::Disarm),
+            v.apply(&mut sim, 6.0, Action::Disarm { force: false }),
             Some(ActionResult::Denied(_))
         ));
         let e = Events {

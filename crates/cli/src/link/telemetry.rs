@@ -11,6 +11,8 @@ use mavlink::dialects::common::{
 };
 use supertwist_control::FlightMode;
 
+use super::px4_mode::Px4Mode;
+
 use crate::frames::{self, GeoPoint, LocalFrame, V3};
 
 /// The vehicle's state as the link reports it, filled by the engine before each
@@ -49,6 +51,9 @@ pub struct VehicleSnapshot {
     pub mission_complete: bool,
     /// Home, the origin of the local frame.
     pub home: GeoPoint,
+    /// The ground station's last mode request as a PX4 mode (AUTO sub-mode or hold), if any:
+    /// HEARTBEAT names it while the controller flies it (see [`Px4Mode::reported`]).
+    pub task: Option<Px4Mode>,
 }
 
 impl Default for VehicleSnapshot {
@@ -71,6 +76,7 @@ impl Default for VehicleSnapshot {
             mission_index: 0,
             mission_complete: false,
             home: GeoPoint::DEFAULT_HOME,
+            task: None,
         }
     }
 }
@@ -143,7 +149,24 @@ impl Stream {
         Stream::MissionCurrent,
     ];
 
-    fn rate(self, r: &StreamRates) -> f64 {
+    /// The MAVLink message id the stream sends.
+    pub(crate) fn message_id(self) -> u32 {
+        use mavlink::{dialects::common::*, MessageData};
+        match self {
+            Stream::Heartbeat => HEARTBEAT_DATA::ID,
+            Stream::SysStatus => SYS_STATUS_DATA::ID,
+            Stream::Attitude => ATTITUDE_DATA::ID,
+            Stream::LocalPosition => LOCAL_POSITION_NED_DATA::ID,
+            Stream::GlobalPosition => GLOBAL_POSITION_INT_DATA::ID,
+            Stream::GpsRaw => GPS_RAW_INT_DATA::ID,
+            Stream::VfrHud => VFR_HUD_DATA::ID,
+            Stream::ExtendedSysState => EXTENDED_SYS_STATE_DATA::ID,
+            Stream::MissionCurrent => MISSION_CURRENT_DATA::ID,
+        }
+    }
+
+    /// The configured rate of the stream, Hz.
+    pub(crate) fn rate(self, r: &StreamRates) -> f64 {
         match self {
             Stream::Heartbeat => r.heartbeat_hz,
             Stream::SysStatus => r.sys_status_hz,
@@ -158,6 +181,18 @@ impl Stream {
     }
 }
 
+/// Highest rate SET_MESSAGE_INTERVAL may set, Hz. Documented choice: 100 Hz, the link's tick
+/// rate (`session::TICK_S`): a faster stream could not be sent any faster.
+pub const MAX_STREAM_HZ: f64 = 100.0;
+
+fn period_of(hz: f64) -> u64 {
+    if hz.is_finite() && hz > 0.0 {
+        (1e6 / hz).round().max(1.0) as u64
+    } else {
+        0
+    }
+}
+
 /// Due times of the streams in integer microseconds of simulated time (no drift).
 #[derive(Clone, Debug)]
 pub(crate) struct Scheduler {
@@ -169,16 +204,20 @@ impl Scheduler {
     pub(crate) fn new(rates: &StreamRates) -> Self {
         let mut period_us = [0u64; 9];
         for (i, s) in Stream::ALL.iter().enumerate() {
-            let hz = s.rate(rates);
-            period_us[i] = if hz.is_finite() && hz > 0.0 {
-                (1e6 / hz).round().max(1.0) as u64
-            } else {
-                0
-            };
+            period_us[i] = period_of(s.rate(rates));
         }
         Self {
             period_us,
             next_us: [0; 9],
+        }
+    }
+
+    /// Sets one stream's rate (Hz, 0 = off; at most [`MAX_STREAM_HZ`]) from `now_us` on
+    /// (SET_MESSAGE_INTERVAL).
+    pub(crate) fn set_rate(&mut self, stream: Stream, hz: f64, now_us: u64) {
+        if let Some(i) = Stream::ALL.iter().position(|s| *s == stream) {
+            self.period_us[i] = period_of(hz.min(MAX_STREAM_HZ));
+            self.next_us[i] = now_us;
         }
     }
 
@@ -253,13 +292,13 @@ fn sat_u16(v: f64) -> u16 {
     }
 }
 
-/// HEARTBEAT: quadrotor, generic autopilot, base mode flags, custom mode = the mode's stable
-/// number, system status STANDBY (disarmed), ACTIVE (armed) or CRITICAL (failsafe).
+/// HEARTBEAT: quadrotor, autopilot PX4 (so that ground stations decode the mode), base mode
+/// flags, custom mode = the PX4 mode (see [`super::px4_mode`]), system status STANDBY (disarmed), ACTIVE (armed) or CRITICAL (failsafe).
 pub fn heartbeat(s: &VehicleSnapshot) -> MavMessage {
     MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-        custom_mode: s.mode.number() as u32,
+        custom_mode: Px4Mode::reported(s.mode, s.task).custom_mode(),
         mavtype: MavType::MAV_TYPE_QUADROTOR,
-        autopilot: MavAutopilot::MAV_AUTOPILOT_GENERIC,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_PX4,
         base_mode: base_mode(s.mode, s.armed),
         system_status: if s.failsafe {
             MavState::MAV_STATE_CRITICAL
@@ -479,6 +518,16 @@ pub fn home_position(s: &VehicleSnapshot) -> MavMessage {
     })
 }
 
+/// GPS_GLOBAL_ORIGIN: home, the origin of the local frame.
+pub fn gps_global_origin(s: &VehicleSnapshot) -> MavMessage {
+    MavMessage::GPS_GLOBAL_ORIGIN(mavlink::dialects::common::GPS_GLOBAL_ORIGIN_DATA {
+        latitude: frames::deg_to_e7(s.home.lat_deg),
+        longitude: frames::deg_to_e7(s.home.lon_deg),
+        altitude: sat_i32(s.home.alt_m * 1000.0),
+        time_usec: (s.time_s.max(0.0) * 1e6) as u64,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -496,9 +545,9 @@ mod tests {
         let MavMessage::HEARTBEAT(h) = heartbeat(&s) else {
             panic!()
         };
-        assert_eq!(h.custom_mode, 2);
+        assert_eq!(h.custom_mode, Px4Mode::Posctl.custom_mode());
         assert_eq!(h.mavtype, MavType::MAV_TYPE_QUADROTOR);
-        assert_eq!(h.autopilot, MavAutopilot::MAV_AUTOPILOT_GENERIC);
+        assert_eq!(h.autopilot, MavAutopilot::MAV_AUTOPILOT_PX4);
         assert!(h
             .base_mode
             .contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED));

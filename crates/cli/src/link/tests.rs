@@ -1,6 +1,7 @@
 //! Unit tests of the link state machine, driven with the `mavlink` crate's own encoder and
 //! decoder (no sockets) on simulated time.
 
+use super::px4_mode::Px4Mode;
 use super::*;
 use crate::{frames::GeoPoint, link::codec::Decoded};
 use mavlink::dialects::common::*;
@@ -163,8 +164,17 @@ fn mode_changed(from: FlightMode, to: FlightMode, reason: ModeReason) -> Events 
     }
 }
 
+/// DO_SET_MODE of a controller mode by its number (PX4 main/sub mode on the wire); numbers
+/// past 3 are sent as that main mode.
 fn set_mode_cmd(mode: u8) -> MavMessage {
-    cmd_long(MavCmd::MAV_CMD_DO_SET_MODE, params(&[1.0, mode as f32]))
+    let (main, sub) = match FlightMode::from_number(mode) {
+        Some(m) => Px4Mode::reported(m, None).main_sub(),
+        None => (mode, 0),
+    };
+    cmd_long(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        params(&[1.0, main as f32, sub as f32]),
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -184,8 +194,8 @@ fn first_tick_sends_heartbeat_with_identity_and_mode() {
         panic!("{msgs:?}")
     };
     assert_eq!(h.mavtype, MavType::MAV_TYPE_QUADROTOR);
-    assert_eq!(h.autopilot, MavAutopilot::MAV_AUTOPILOT_GENERIC);
-    assert_eq!(h.custom_mode, 1);
+    assert_eq!(h.autopilot, MavAutopilot::MAV_AUTOPILOT_PX4);
+    assert_eq!(h.custom_mode, Px4Mode::Altctl.custom_mode());
     assert!(h.base_mode.contains(
         MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED
     ));
@@ -237,7 +247,7 @@ fn set_mode_is_acked_once_the_snapshot_shows_it() {
         &mut link,
         0.0,
         MavMessage::SET_MODE(SET_MODE_DATA {
-            custom_mode: 2,
+            custom_mode: Px4Mode::Posctl.custom_mode(),
             target_system: 1,
             base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
         }),
@@ -263,7 +273,10 @@ fn set_mode_is_acked_once_the_snapshot_shows_it() {
         intended_mode: FlightMode::GpsFixed,
         ..snap(1.0)
     });
-    assert_eq!(all_of!(drain(&mut link), HEARTBEAT)[0].custom_mode, 2);
+    assert_eq!(
+        all_of!(drain(&mut link), HEARTBEAT)[0].custom_mode,
+        Px4Mode::Posctl.custom_mode()
+    );
 }
 
 #[test]
@@ -369,7 +382,7 @@ fn unknown_mode_and_missing_custom_flag_are_denied_at_once() {
         ]
     );
     let t = texts(&msgs);
-    assert!(t[0].contains("unknown mode 7"), "{t:?}");
+    assert!(t[0].contains("unknown mode (main 7"), "{t:?}");
     assert!(t[1].contains("CUSTOM_MODE_ENABLED"), "{t:?}");
 }
 
@@ -385,7 +398,7 @@ fn arm_disarm_land_rtl_start_become_actions_acked_at_next_tick() {
         (
             MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
             [0.0, 0.0],
-            Action::Disarm,
+            Action::Disarm { force: false },
         ),
         (MavCmd::MAV_CMD_NAV_LAND, [0.0, 0.0], Action::Land),
         (
@@ -814,7 +827,7 @@ fn mission_upload_then_download_round_trips_unchanged() {
     let sent = upload(&mut link, &mut gcs, &items, &mut t);
     assert!(mission_acks(&sent).is_empty(), "ack waits for the engine");
     let a = take_all(&mut link);
-    let Action::SetMission(m) = &a[0].action else {
+    let Action::SetMission(m, _) = &a[0].action else {
         panic!("{a:?}")
     };
     assert_eq!(m.len(), 5);
@@ -895,7 +908,7 @@ fn legacy_float_items_and_requests_work() {
             ..Default::default()
         }),
     );
-    assert!(matches!(take_all(&mut link)[0].action, Action::SetMission(ref m) if m.len() == 1));
+    assert!(matches!(take_all(&mut link)[0].action, Action::SetMission(ref m, _) if m.len() == 1));
     link.tick(&snap(0.02));
     drain(&mut link);
     gcs.send(
@@ -971,7 +984,7 @@ fn a_retry_answered_late_still_completes_the_upload() {
         0.64,
         MavMessage::MISSION_ITEM_INT(items[1].clone()),
     );
-    assert!(matches!(take_all(&mut link)[0].action, Action::SetMission(ref m) if m.len() == 2));
+    assert!(matches!(take_all(&mut link)[0].action, Action::SetMission(ref m, _) if m.len() == 2));
 }
 
 #[test]
@@ -993,7 +1006,7 @@ fn terrain_and_unsupported_items_fail_the_upload_with_reason() {
     assert!(link.next_action().is_none());
 
     let mut items = sample_mission();
-    items[2].command = MavCmd::MAV_CMD_DO_CHANGE_SPEED;
+    items[2].command = MavCmd::MAV_CMD_DO_SET_SERVO;
     let msgs = upload(&mut link, &mut gcs, &items, &mut t);
     assert_eq!(
         mission_acks(&msgs),
@@ -1202,11 +1215,16 @@ fn param_list_streams_every_parameter() {
         link.tick(&snap(k as f64 * 0.02));
         got.extend(param_values(&drain(&mut link)));
     }
-    let n = params::PARAMS.len();
+    let n = params::PARAMS.len() + 1;
     assert_eq!(got.len(), n);
     for (i, (name, value, index, count)) in got.iter().enumerate() {
         assert_eq!(*index as usize, i);
         assert_eq!(*count as usize, n);
+        if i == n - 1 {
+            assert_eq!(name, TAKEOFF_ALT_PARAM);
+            assert_eq!(*value, 2.5);
+            continue;
+        }
         assert_eq!(name, params::PARAMS[i].name);
         assert_eq!(*value, params::PARAMS[i].get(&ControllerConfig::default()));
     }
@@ -1460,4 +1478,166 @@ fn arbitrary_valid_messages_never_panic() {
         link.tick(&snap(5.0));
         while link.pop_frame().is_some() {}
     });
+}
+
+// ---------------------------------------------------------------------------------------------
+// What a PX4 ground station sends
+
+fn px4_mode_cmd(m: Px4Mode) -> MavMessage {
+    let (main, sub) = m.main_sub();
+    cmd_long(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        params(&[1.0, main as f32, sub as f32]),
+    )
+}
+
+#[test]
+fn px4_auto_sub_modes_become_the_commands_they_name() {
+    let (mut link, mut gcs) = setup();
+    for (m, want) in [
+        (
+            Px4Mode::AutoMission,
+            Action::SetMode(FlightMode::Autonomous),
+        ),
+        (Px4Mode::AutoLoiter, Action::Hold),
+        (Px4Mode::AutoRtl, Action::ReturnToLaunch),
+        (Px4Mode::AutoLand, Action::Land),
+        (Px4Mode::AutoTakeoff, Action::Takeoff { alt_m: 2.5 }),
+        (Px4Mode::Manual, Action::SetMode(FlightMode::Manual)),
+        (Px4Mode::Altctl, Action::SetMode(FlightMode::Altitude)),
+        (Px4Mode::Posctl, Action::SetMode(FlightMode::GpsFixed)),
+    ] {
+        gcs.send(&mut link, 0.0, px4_mode_cmd(m));
+        let a = take_all(&mut link);
+        assert_eq!(a.len(), 1, "{m:?}");
+        assert_eq!(a[0].action, want, "{m:?}");
+    }
+    // SET_MODE carries the same numbers in custom_mode.
+    gcs.send(
+        &mut link,
+        0.0,
+        MavMessage::SET_MODE(SET_MODE_DATA {
+            custom_mode: Px4Mode::AutoRtl.custom_mode(),
+            target_system: 1,
+            base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+        }),
+    );
+    assert_eq!(take_all(&mut link)[0].action, Action::ReturnToLaunch);
+}
+
+#[test]
+fn heartbeat_names_the_auto_sub_mode_the_controller_flies() {
+    let mut link = new_link();
+    link.tick(&VehicleSnapshot {
+        mode: FlightMode::Autonomous,
+        task: Some(Px4Mode::AutoRtl),
+        ..snap(0.0)
+    });
+    assert_eq!(
+        all_of!(drain(&mut link), HEARTBEAT)[0].custom_mode,
+        Px4Mode::AutoRtl.custom_mode()
+    );
+    // Degraded to altitude: ALTCTL, whatever was asked.
+    link.tick(&VehicleSnapshot {
+        mode: FlightMode::Altitude,
+        task: Some(Px4Mode::AutoRtl),
+        ..snap(1.0)
+    });
+    assert_eq!(
+        all_of!(drain(&mut link), HEARTBEAT)[0].custom_mode,
+        Px4Mode::Altctl.custom_mode()
+    );
+}
+
+#[test]
+fn takeoff_altitude_parameter_sets_the_nan_takeoff_altitude() {
+    let (mut link, mut gcs) = setup();
+    let mut id = [0u8; 16];
+    id[..TAKEOFF_ALT_PARAM.len()].copy_from_slice(TAKEOFF_ALT_PARAM.as_bytes());
+    gcs.send(
+        &mut link,
+        0.0,
+        MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: 10.0,
+            target_system: 1,
+            target_component: 1,
+            param_id: id.into(),
+            param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+        }),
+    );
+    let vals = param_values(&drain(&mut link));
+    assert_eq!(vals[0].0, TAKEOFF_ALT_PARAM);
+    assert_eq!(vals[0].1, 10.0);
+    let mut p = [0.0f32; 7];
+    p[6] = f32::NAN;
+    gcs.send(&mut link, 0.0, cmd_long(MavCmd::MAV_CMD_NAV_TAKEOFF, p));
+    assert_eq!(
+        take_all(&mut link)[0].action,
+        Action::Takeoff { alt_m: 10.0 }
+    );
+}
+
+#[test]
+fn force_disarm_message_interval_and_origin_are_answered() {
+    let (mut link, mut gcs) = setup();
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(
+            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+            params(&[0.0, 21196.0]),
+        ),
+    );
+    assert_eq!(
+        take_all(&mut link)[0].action,
+        Action::Disarm { force: true }
+    );
+    // GPS_GLOBAL_ORIGIN on request.
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(MavCmd::MAV_CMD_REQUEST_MESSAGE, params(&[49.0])),
+    );
+    let msgs = drain(&mut link);
+    assert!(acks(&msgs).contains(&(
+        MavCmd::MAV_CMD_REQUEST_MESSAGE,
+        MavResult::MAV_RESULT_ACCEPTED
+    )));
+    assert_eq!(all_of!(msgs, GPS_GLOBAL_ORIGIN).len(), 1);
+    // ATTITUDE at 50 Hz: about 500 in 10 s (25 by default).
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(
+            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+            params(&[30.0, 20_000.0]),
+        ),
+    );
+    let msgs = drain(&mut link);
+    assert_eq!(
+        acks(&msgs),
+        vec![(
+            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+            MavResult::MAV_RESULT_ACCEPTED
+        )]
+    );
+    let mut n = 0;
+    for k in 0..1000 {
+        link.tick(&snap(k as f64 * 0.01));
+        n += all_of!(drain(&mut link), ATTITUDE).len();
+    }
+    assert!((490..=510).contains(&n), "{n} ATTITUDE in 10 s");
+    // An id we do not send: UNSUPPORTED.
+    gcs.send(
+        &mut link,
+        10.0,
+        cmd_long(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, params(&[147.0, 1e6])),
+    );
+    assert_eq!(
+        acks(&drain(&mut link)),
+        vec![(
+            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+            MavResult::MAV_RESULT_UNSUPPORTED
+        )]
+    );
 }

@@ -29,6 +29,49 @@ pub const CMD_LAND: u16 = 21;
 /// `MAV_CMD_NAV_TAKEOFF`.
 pub const CMD_TAKEOFF: u16 = 22;
 
+/// `MAV_CMD_NAV_LOITER_TIME`: hold at a point for param1 s.
+pub const CMD_LOITER_TIME: u16 = 19;
+/// `MAV_CMD_NAV_DELAY`: hold where the previous item ends for param1 s.
+pub const CMD_DELAY: u16 = 93;
+/// `MAV_CMD_CONDITION_YAW`: the heading of the next navigation item.
+pub const CMD_CONDITION_YAW: u16 = 115;
+/// `MAV_CMD_DO_JUMP`: go back to item param1, param2 times.
+pub const CMD_DO_JUMP: u16 = 177;
+/// `MAV_CMD_DO_CHANGE_SPEED`: the cruise speed (param2, m/s) from this item on.
+pub const CMD_CHANGE_SPEED: u16 = 178;
+
+/// Camera and gimbal commands accepted in a mission and logged (supertwist carries no
+/// payload): their numbers and names.
+pub const PAYLOAD_COMMANDS: &[(u16, &str)] = &[
+    (195, "DO_SET_ROI_LOCATION"),
+    (197, "DO_SET_ROI_NONE"),
+    (202, "DO_DIGICAM_CONFIGURE"),
+    (203, "DO_DIGICAM_CONTROL"),
+    (204, "DO_MOUNT_CONFIGURE"),
+    (205, "DO_MOUNT_CONTROL"),
+    (206, "DO_SET_CAM_TRIGG_DIST"),
+    (214, "DO_SET_CAM_TRIGG_INTERVAL"),
+    (530, "SET_CAMERA_MODE"),
+    (531, "SET_CAMERA_ZOOM"),
+    (532, "SET_CAMERA_FOCUS"),
+    (1000, "DO_GIMBAL_MANAGER_PITCHYAW"),
+    (1001, "DO_GIMBAL_MANAGER_CONFIGURE"),
+    (2000, "IMAGE_START_CAPTURE"),
+    (2001, "IMAGE_STOP_CAPTURE"),
+    (2500, "VIDEO_START_CAPTURE"),
+    (2501, "VIDEO_STOP_CAPTURE"),
+];
+
+/// The commands a mission may hold, for messages.
+pub const SUPPORTED_COMMANDS: &str = "16 NAV_WAYPOINT, 19 NAV_LOITER_TIME, 20 \
+    NAV_RETURN_TO_LAUNCH, 21 NAV_LAND, 22 NAV_TAKEOFF, 93 NAV_DELAY, 115 CONDITION_YAW, 177 \
+    DO_JUMP, 178 DO_CHANGE_SPEED, and the camera and gimbal commands 195, 197, 202-206, 214, \
+    530-532, 1000, 1001, 2000, 2001, 2500, 2501 (logged)";
+
+/// Highest speed DO_CHANGE_SPEED may set, m/s. Documented choice: 20 m/s, beyond what the
+/// controller's default limits fly, so the controller's own check names the limit in force.
+pub const MAX_CHANGE_SPEED_MPS: f64 = 20.0;
+
 /// `MAV_FRAME_GLOBAL` (AMSL altitude, degrees).
 pub const FRAME_GLOBAL: u8 = 0;
 /// `MAV_FRAME_LOCAL_NED`.
@@ -122,7 +165,37 @@ pub fn command_name(command: u16) -> &'static str {
         CMD_TAKEOFF => "NAV_TAKEOFF",
         CMD_LAND => "NAV_LAND",
         CMD_RTL => "NAV_RETURN_TO_LAUNCH",
-        _ => "unsupported",
+        CMD_LOITER_TIME => "NAV_LOITER_TIME",
+        CMD_DELAY => "NAV_DELAY",
+        CMD_CONDITION_YAW => "CONDITION_YAW",
+        CMD_DO_JUMP => "DO_JUMP",
+        CMD_CHANGE_SPEED => "DO_CHANGE_SPEED",
+        c => match PAYLOAD_COMMANDS.iter().find(|(n, _)| *n == c) {
+            Some((_, name)) => name,
+            None => mavlink_command_name(c),
+        },
+    }
+}
+
+/// Names of common commands that are refused, so that the refusal says what was sent.
+fn mavlink_command_name(c: u16) -> &'static str {
+    match c {
+        17 => "NAV_LOITER_UNLIM",
+        18 => "NAV_LOITER_TURNS",
+        31 => "NAV_LOITER_TO_ALT",
+        80 => "NAV_ROI",
+        82 => "NAV_SPLINE_WAYPOINT",
+        84 => "NAV_VTOL_TAKEOFF",
+        85 => "NAV_VTOL_LAND",
+        112 => "CONDITION_DELAY",
+        113 => "CONDITION_CHANGE_ALT",
+        114 => "CONDITION_DISTANCE",
+        176 => "DO_SET_MODE",
+        179 => "DO_SET_HOME",
+        181 => "DO_SET_RELAY",
+        183 => "DO_SET_SERVO",
+        189 => "DO_LAND_START",
+        _ => "unknown command",
     }
 }
 
@@ -184,19 +257,21 @@ pub fn item_from_raw(
     home: &LocalFrame,
     prev_xy: [f64; 2],
 ) -> Result<MissionItem, ItemProblem> {
-    let kind =
-        match raw.command {
-            CMD_WAYPOINT => ItemKind::Waypoint,
-            CMD_TAKEOFF => ItemKind::Takeoff,
-            CMD_LAND => ItemKind::Land,
-            CMD_RTL => ItemKind::ReturnToLaunch,
-            c => return Err(problem(
+    let kind = match raw.command {
+        CMD_WAYPOINT => ItemKind::Waypoint,
+        CMD_TAKEOFF => ItemKind::Takeoff,
+        CMD_LAND => ItemKind::Land,
+        CMD_RTL => ItemKind::ReturnToLaunch,
+        CMD_LOITER_TIME => ItemKind::Waypoint,
+        c => {
+            return Err(problem(
                 ProblemKind::UnsupportedCommand,
                 "command",
-                c,
-                "16 (NAV_WAYPOINT), 22 (NAV_TAKEOFF), 21 (NAV_LAND) or 20 (NAV_RETURN_TO_LAUNCH)",
-            )),
-        };
+                format!("{c} ({})", command_name(c)),
+                format!("one of {SUPPORTED_COMMANDS}"),
+            ))
+        }
+    };
     let coords = coords_of(raw.frame, raw.command)?;
     let mut item = MissionItem {
         kind,
@@ -211,7 +286,19 @@ pub fn item_from_raw(
         return Ok(item);
     }
     let p = raw.params;
-    if kind == ItemKind::Waypoint {
+    if raw.command == CMD_LOITER_TIME {
+        let hold = if p[0].is_nan() { 0.0 } else { p[0] };
+        if !(0.0..=MAX_HOLD_S).contains(&hold) {
+            return Err(problem(
+                ProblemKind::InvalidParam(1),
+                "param1",
+                p[0],
+                format!("a loiter time in seconds within 0..{MAX_HOLD_S}"),
+            ));
+        }
+        item.hold_s = hold as Real;
+        item.yaw = yaw_of(p[3], YawSetting::FaceTravel)?;
+    } else if kind == ItemKind::Waypoint {
         let hold = if p[0].is_nan() { 0.0 } else { p[0] };
         if !(0.0..=MAX_HOLD_S).contains(&hold) {
             return Err(problem(
@@ -237,8 +324,12 @@ pub fn item_from_raw(
         item.yaw = yaw_of(p[3], YawSetting::Hold)?;
     }
 
-    // Coordinates may be unset for take-off and land: the vehicle's position then.
-    let optional_xy = matches!(kind, ItemKind::Takeoff | ItemKind::Land);
+    // Coordinates may be unset (NaN, or 0,0 in a global frame, as ArduPilot reads it) for
+    // take-off, land and waypoints: the vehicle's position then (where the previous item ends).
+    let optional_xy = matches!(
+        kind,
+        ItemKind::Takeoff | ItemKind::Land | ItemKind::Waypoint
+    );
     let xy_unset = match coords {
         Coords::Amsl | Coords::Relative => {
             raw.x.is_nan() || raw.y.is_nan() || (raw.x == 0.0 && raw.y == 0.0)
@@ -356,33 +447,237 @@ pub fn item_from_raw(
 }
 
 /// Converts a whole list; on failure returns the index of the first bad item and its problem.
+/// See [`convert_mission`] for what each command becomes.
 pub fn items_from_raw(
     raws: &[RawItem],
     home: &LocalFrame,
 ) -> Result<Vec<MissionItem>, (usize, ItemProblem)> {
-    if raws.len() > MAX_MISSION_ITEMS {
+    convert_mission(raws, home).map(|c| c.items)
+}
+
+/// A converted mission: the controller's items and, for each, where it came from.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ConvertedMission {
+    /// The controller's items.
+    pub items: Vec<MissionItem>,
+    /// For each item, the index of the raw item it came from (DO_JUMP repeats indices).
+    pub seq: Vec<u16>,
+    /// For each item, the index of the last raw item up to the next navigation item (the
+    /// commands that follow it): what a ground station is told was reached.
+    pub reached_seq: Vec<u16>,
+    /// Camera and gimbal items, logged: (index of the controller item they follow, or `None`
+    /// before the first; raw index; command name).
+    pub payload: Vec<(Option<usize>, u16, &'static str)>,
+}
+
+/// Whether a command is a navigation item (one controller item each), not a DO or CONDITION
+/// command.
+pub fn is_nav(command: u16) -> bool {
+    matches!(
+        command,
+        CMD_WAYPOINT | CMD_TAKEOFF | CMD_LAND | CMD_RTL | CMD_LOITER_TIME | CMD_DELAY
+    )
+}
+
+/// Converts a mission as a ground station sends it into the controller's items:
+/// - NAV_WAYPOINT, NAV_TAKEOFF, NAV_LAND, NAV_RETURN_TO_LAUNCH: one item each (lat/lon 0,0 on
+///   a take-off, land or waypoint is where the previous item ends, home for the first);
+/// - NAV_LOITER_TIME: a waypoint holding param1 s; NAV_DELAY: a hold of param1 s where the
+///   previous item ends;
+/// - DO_CHANGE_SPEED: the cruise speed (param2, m/s; ≤ 0 or NaN: unchanged) of every later
+///   item;
+/// - CONDITION_YAW: the heading (param1, degrees from north, absolute only) of the next item;
+/// - DO_JUMP: the items from param1 on flown again, param2 times (unrolled; at most
+///   [`MAX_MISSION_ITEMS`] items in all, a repeat count of −1 is refused);
+/// - camera and gimbal commands ([`PAYLOAD_COMMANDS`]): kept in [`ConvertedMission::payload`].
+///
+/// Anything else is refused with the item, the command's name and number and the list of
+/// supported commands.
+pub fn convert_mission(
+    raws: &[RawItem],
+    home: &LocalFrame,
+) -> Result<ConvertedMission, (usize, ItemProblem)> {
+    if raws.len() > u16::MAX as usize || raws.len() > 4 * MAX_MISSION_ITEMS {
         return Err((
-            MAX_MISSION_ITEMS,
+            0,
             problem(
                 ProblemKind::InvalidParam(1),
                 "items",
                 raws.len(),
-                format!("at most {MAX_MISSION_ITEMS} items"),
+                format!("at most {} items", 4 * MAX_MISSION_ITEMS),
             ),
         ));
     }
-    let mut out = Vec::with_capacity(raws.len());
-    let mut prev = [0.0, 0.0];
+    // Check every item once, in order, so that a bad one is reported even if no jump reaches
+    // it.
     for (i, r) in raws.iter().enumerate() {
-        let item = item_from_raw(r, home, prev).map_err(|p| (i, p))?;
-        if item.kind != ItemKind::ReturnToLaunch {
-            prev = [item.target.x as f64, item.target.y as f64];
-        } else {
-            prev = [0.0, 0.0];
+        check_command(r, raws.len()).map_err(|p| (i, p))?;
+    }
+    let mut out = ConvertedMission::default();
+    let mut prev = [0.0, 0.0, 0.0];
+    let mut speed: Option<Real> = None;
+    let mut yaw: Option<YawSetting> = None;
+    let mut jumps = vec![0u32; raws.len()];
+    let mut pc = 0usize;
+    let mut steps = 0usize;
+    while pc < raws.len() {
+        steps += 1;
+        let r = &raws[pc];
+        let too_many = || {
+            (
+                pc,
+                problem(
+                    ProblemKind::InvalidParam(2),
+                    "items",
+                    "a mission whose DO_JUMPs unroll",
+                    format!("at most {MAX_MISSION_ITEMS} items flown in all"),
+                ),
+            )
+        };
+        if steps > 64 * MAX_MISSION_ITEMS {
+            return Err(too_many());
         }
-        out.push(item);
+        match r.command {
+            CMD_DO_JUMP => {
+                let repeat = r.params[1] as u32;
+                if jumps[pc] < repeat {
+                    jumps[pc] += 1;
+                    pc = r.params[0] as usize;
+                    continue;
+                }
+            }
+            CMD_CHANGE_SPEED => {
+                let v = r.params[1];
+                if v.is_finite() && v > 0.0 {
+                    speed = Some(v as Real);
+                }
+            }
+            CMD_CONDITION_YAW => {
+                yaw = Some(yaw_of(r.params[0], YawSetting::Hold).map_err(|mut p| {
+                    p.field = "param1";
+                    (pc, p)
+                })?);
+            }
+            c if !is_nav(c) => {
+                let name = command_name(c);
+                out.payload
+                    .push((out.items.len().checked_sub(1), pc as u16, name));
+            }
+            c => {
+                if out.items.len() >= MAX_MISSION_ITEMS {
+                    return Err(too_many());
+                }
+                let mut item = if c == CMD_DELAY {
+                    MissionItem {
+                        kind: ItemKind::Waypoint,
+                        target: Vec3::new(prev[0] as Real, prev[1] as Real, prev[2] as Real),
+                        yaw: YawSetting::Hold,
+                        acceptance_radius_m: None,
+                        hold_s: r.params[0] as Real,
+                        speed_mps: None,
+                    }
+                } else {
+                    item_from_raw(r, home, [prev[0], prev[1]]).map_err(|p| (pc, p))?
+                };
+                if item.kind == ItemKind::ReturnToLaunch {
+                    prev = [0.0, 0.0, 0.0];
+                } else {
+                    prev = [
+                        item.target.x as f64,
+                        item.target.y as f64,
+                        item.target.z as f64,
+                    ];
+                }
+                if item.speed_mps.is_none() {
+                    item.speed_mps = speed;
+                }
+                if let Some(y) = yaw.take() {
+                    item.yaw = y;
+                }
+                out.items.push(item);
+                out.seq.push(pc as u16);
+                out.reached_seq.push(pc as u16);
+            }
+        }
+        if let Some(last) = out.reached_seq.last_mut() {
+            if !is_nav(r.command) {
+                *last = pc as u16;
+            }
+        }
+        pc += 1;
     }
     Ok(out)
+}
+
+/// The checks of one item of a mission of `len` items that do not depend on where it is flown:
+/// a supported command, and the parameters of the commands that are not navigation items.
+pub fn check_command(r: &RawItem, len: usize) -> Result<(), ItemProblem> {
+    let p = r.params;
+    match r.command {
+        CMD_WAYPOINT | CMD_TAKEOFF | CMD_LAND | CMD_RTL | CMD_LOITER_TIME => Ok(()),
+        CMD_DELAY => {
+            if p[0].is_finite() && (0.0..=MAX_HOLD_S).contains(&p[0]) {
+                Ok(())
+            } else {
+                Err(problem(
+                    ProblemKind::InvalidParam(1),
+                    "param1",
+                    p[0],
+                    format!("a delay in seconds within 0..{MAX_HOLD_S} (NAV_DELAY by time of day is not supported)"),
+                ))
+            }
+        }
+        CMD_DO_JUMP => {
+            if !(p[0].is_finite() && p[0] >= 0.0 && p[0].fract() == 0.0 && (p[0] as usize) < len) {
+                return Err(problem(
+                    ProblemKind::InvalidParam(1),
+                    "param1",
+                    p[0],
+                    format!("the index of an item of this mission (0..{len})"),
+                ));
+            }
+            if !(p[1].is_finite() && p[1] >= 0.0 && p[1].fract() == 0.0 && p[1] <= 1000.0) {
+                return Err(problem(
+                    ProblemKind::InvalidParam(2),
+                    "param2",
+                    p[1],
+                    "a repeat count within 0..1000 (-1, repeat for ever, is refused)",
+                ));
+            }
+            Ok(())
+        }
+        CMD_CHANGE_SPEED => {
+            if p[1].is_nan() || p[1] <= 0.0 || p[1] <= MAX_CHANGE_SPEED_MPS {
+                Ok(())
+            } else {
+                Err(problem(
+                    ProblemKind::InvalidParam(2),
+                    "param2",
+                    p[1],
+                    format!("a speed in m/s within 0..{MAX_CHANGE_SPEED_MPS} (-1: unchanged)"),
+                ))
+            }
+        }
+        CMD_CONDITION_YAW => {
+            if p[3] == 1.0 {
+                Err(problem(
+                    ProblemKind::InvalidParam(4),
+                    "param4",
+                    p[3],
+                    "0 (absolute heading): a relative CONDITION_YAW is not supported",
+                ))
+            } else {
+                Ok(())
+            }
+        }
+        c if PAYLOAD_COMMANDS.iter().any(|(n, _)| *n == c) => Ok(()),
+        c => Err(problem(
+            ProblemKind::UnsupportedCommand,
+            "command",
+            format!("{c} ({})", command_name(c)),
+            format!("one of {SUPPORTED_COMMANDS}"),
+        )),
+    }
 }
 
 /// The MAVLink form of a [`MissionItem`]: frame `GLOBAL_RELATIVE_ALT` (3), lat/lon in degrees,

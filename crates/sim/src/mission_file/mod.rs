@@ -54,11 +54,12 @@ mod wpl;
 use error::{Ctx, FileItems};
 pub use error::{Location, MissionFileError};
 pub use mavlink_item::{
-    command_name, item_from_raw, item_to_raw, items_from_raw, ItemProblem, ProblemKind, RawItem,
-    CMD_LAND, CMD_RTL, CMD_TAKEOFF, CMD_WAYPOINT, FRAME_GLOBAL, FRAME_GLOBAL_INT,
-    FRAME_GLOBAL_RELATIVE_ALT, FRAME_GLOBAL_RELATIVE_ALT_INT, FRAME_GLOBAL_TERRAIN_ALT,
-    FRAME_GLOBAL_TERRAIN_ALT_INT, FRAME_LOCAL_ENU, FRAME_LOCAL_NED, FRAME_MISSION,
-    MAX_ACCEPTANCE_RADIUS_M, MAX_DISTANCE_FROM_HOME_M, MAX_HOLD_S, MAX_LOCAL_Z_M, MIN_LOCAL_Z_M,
+    command_name, convert_mission, item_from_raw, item_to_raw, items_from_raw, ConvertedMission,
+    ItemProblem, ProblemKind, RawItem, CMD_LAND, CMD_RTL, CMD_TAKEOFF, CMD_WAYPOINT, FRAME_GLOBAL,
+    FRAME_GLOBAL_INT, FRAME_GLOBAL_RELATIVE_ALT, FRAME_GLOBAL_RELATIVE_ALT_INT,
+    FRAME_GLOBAL_TERRAIN_ALT, FRAME_GLOBAL_TERRAIN_ALT_INT, FRAME_LOCAL_ENU, FRAME_LOCAL_NED,
+    FRAME_MISSION, MAX_ACCEPTANCE_RADIUS_M, MAX_DISTANCE_FROM_HOME_M, MAX_HOLD_S, MAX_LOCAL_Z_M,
+    MIN_LOCAL_Z_M,
 };
 
 /// Largest mission file accepted, bytes (1 MiB; a full 256-item `.plan` is about 100 KiB).
@@ -86,6 +87,9 @@ pub struct ParsedMission {
     pub file_home: Option<GeoPoint>,
     /// The home the items are relative to: the caller's, else the file's.
     pub home: GeoPoint,
+    /// The camera and gimbal items, accepted and not flown: (the item they follow, or `None`
+    /// before the first; index in the file's item list; command name).
+    pub payload: Vec<(Option<usize>, u16, &'static str)>,
 }
 
 /// Reads a mission file (format detected from its content), converting about `home` if given,
@@ -250,13 +254,14 @@ fn finish(
     };
     let frame = LocalFrame::new(home_point)
         .map_err(|e| ctx.err(Location::File, "home", e, "a valid home position"))?;
-    let items = items_from_raw(&raw, &frame).map_err(|(i, p)| {
+    let converted = convert_mission(&raw, &frame).map_err(|(i, p)| {
         let loc = locations.get(i).copied().unwrap_or(Location::File);
         ctx.err(loc, p.field, p.value, p.expected)
     })?;
     Ok(ParsedMission {
         format,
-        items,
+        items: converted.items,
+        payload: converted.payload,
         raw,
         file_home,
         home: home_point,
