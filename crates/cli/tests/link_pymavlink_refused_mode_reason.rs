@@ -11,7 +11,7 @@ mod pyenv;
 fn pymavlink_is_refused_a_mode_and_reads_the_reason() {
     link_driver::run_script(
         "refused_mode.py",
-        &["3", "requires a mission"],
+        &["MISSION", "requires a mission"],
         &["--speed", "10", "--duration", "600"],
     );
 }

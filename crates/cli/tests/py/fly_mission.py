@@ -31,7 +31,7 @@ if upload_mission(m, items) != mavlink.MAV_MISSION_ACCEPTED:
 result, texts = arm(m)
 if result != mavlink.MAV_RESULT_ACCEPTED:
     fail(f"arm: {result} {texts}")
-result, texts = set_mode(m, 3)
+result, texts = set_mode(m, "MISSION")
 if result != mavlink.MAV_RESULT_ACCEPTED:
     fail(f"autonomous mode: {result} {texts}")
 result, texts = command(m, mavlink.MAV_CMD_MISSION_START, [0, 0])

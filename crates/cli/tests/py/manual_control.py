@@ -14,7 +14,7 @@ from mav_common import arm, connect, fail, gcs_heartbeat, mavlink, passed, set_m
 
 m, _ = connect()
 gcs_heartbeat(m)
-result, texts = set_mode(m, 0)
+result, texts = set_mode(m, "MANUAL")
 if result != mavlink.MAV_RESULT_ACCEPTED:
     fail(f"manual mode: result {result} {texts}")
 result, texts = arm(m)

@@ -82,15 +82,19 @@ def command(m, cmd, params, timeout=10.0):
     fail(f"no COMMAND_ACK for command {cmd} within {timeout} s")
 
 
-def set_mode(m, number, timeout=10.0):
-    """DO_SET_MODE with the custom mode `number` (0 manual, 1 altitude, 2 gps_fixed,
-    3 autonomous)."""
-    return command(
-        m,
-        mavlink.MAV_CMD_DO_SET_MODE,
-        [mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, number],
-        timeout,
-    )
+def set_mode(m, name, timeout=10.0):
+    """DO_SET_MODE with the PX4 mode `name` as pymavlink maps it for a MAV_AUTOPILOT_PX4
+    vehicle (MANUAL, ALTCTL, POSCTL, MISSION, LOITER, RTL, LAND, TAKEOFF)."""
+    mapping = m.mode_mapping()
+    if not mapping or name not in mapping:
+        fail(f"pymavlink has no PX4 mode {name!r} for this vehicle: {mapping}")
+    base, main, sub = mapping[name]
+    return command(m, mavlink.MAV_CMD_DO_SET_MODE, [base, main, sub], timeout)
+
+
+def mode_name(hb):
+    """The mode of a HEARTBEAT as pymavlink (and MAVProxy) name it."""
+    return mavutil.mode_string_v10(hb)
 
 
 def arm(m, timeout=10.0):

@@ -1,6 +1,6 @@
 //! Test support (included with `#[path = "py/pyenv.rs"] mod pyenv;`): a pinned Python virtual
 //! environment under the cargo target directory, created on first use, for the real-client
-//! tests (pymavlink, pyulog).
+//! tests (pymavlink, pyulog, MAVSDK: `mavsdk` 4.x ships its native library in the wheel).
 //!
 //! A missing or broken Python makes the calling test FAIL with a message saying what to
 //! install; it never skips. The interpreter is `python3` on `PATH`, or `$SUPERTWIST_PYTHON`.
@@ -16,7 +16,7 @@ use std::{
 };
 
 /// The pinned packages of the real-client tests.
-pub const REQUIREMENTS: &[&str] = &["pymavlink==2.4.50", "pyulog==1.3.0"];
+pub const REQUIREMENTS: &[&str] = &["pymavlink==2.4.50", "pyulog==1.3.0", "mavsdk==4.1.0"];
 
 fn python() -> String {
     std::env::var("SUPERTWIST_PYTHON").unwrap_or_else(|_| "python3".to_string())

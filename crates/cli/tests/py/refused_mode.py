@@ -1,15 +1,15 @@
 """pymavlink asks for a mode whose requirement is missing: the vehicle answers COMMAND_ACK
 DENIED and tells the reason in STATUSTEXT.
 
-Usage: refused_mode.py [MODE_NUMBER] [REASON]; defaults: 3 (autonomous) and "requires a
-mission" (the vehicle starts without a mission).
+Usage: refused_mode.py [MODE] [REASON]; defaults: MISSION (PX4's AUTO.MISSION, autonomous)
+and "requires a mission" (the vehicle starts without a mission).
 """
 import sys
 import time
 
-from mav_common import connect, fail, gcs_heartbeat, mavlink, passed, set_mode
+from mav_common import connect, fail, gcs_heartbeat, mavlink, mode_name, passed, set_mode
 
-mode = int(sys.argv[1]) if len(sys.argv) > 1 else 3
+mode = sys.argv[1] if len(sys.argv) > 1 else "MISSION"
 reason = sys.argv[2] if len(sys.argv) > 2 else "requires a mission"
 m, hb = connect()
 gcs_heartbeat(m)
@@ -26,6 +26,6 @@ if len(told) != 1:
     fail(f"expected one STATUSTEXT with 'refused' and {reason!r}; saw {texts}")
 # The vehicle stays in its mode.
 hb2 = m.wait_heartbeat(timeout=5)
-if hb2 is None or hb2.custom_mode == mode:
+if hb2 is None or mode_name(hb2) == mode:
     fail("the refused mode became active")
 passed("refused_mode")

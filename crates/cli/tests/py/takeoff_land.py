@@ -4,7 +4,8 @@ NAV_TAKEOFF while disarmed is denied with a reason; after arming, NAV_TAKEOFF to
 lands it where it is and it disarms."""
 import time
 
-from mav_common import arm, command, connect, fail, gcs_heartbeat, mavlink, passed, wait
+from mav_common import (arm, command, connect, fail, gcs_heartbeat, mavlink, mode_name, passed,
+                        wait)
 
 m, _ = connect()
 gcs_heartbeat(m)
@@ -39,8 +40,8 @@ if result != mavlink.MAV_RESULT_ACCEPTED:
 wait(m, "GLOBAL_POSITION_INT", 60.0, lambda p: abs(p.relative_alt - 3000) < 150,
      "the climb to 3 m")
 hb = wait(m, "HEARTBEAT", 5.0)
-if hb.custom_mode != 3:
-    fail(f"taking off in mode {hb.custom_mode}, expected 3 (autonomous)")
+if mode_name(hb) not in ("TAKEOFF", "LOITER"):
+    fail(f"taking off in mode {mode_name(hb)}, expected TAKEOFF (then LOITER)")
 result, texts = command(m, mavlink.MAV_CMD_NAV_LAND, [0, 0, 0, nan, nan, nan, 0])
 if result != mavlink.MAV_RESULT_ACCEPTED:
     fail(f"land: {result} {texts}")

@@ -3,17 +3,17 @@
 Rates are measured on the vehicle's own clock (time_boot_ms / time_usec), so the check holds
 whatever the speed-up of the simulation.
 """
-from mav_common import connect, fail, mavlink, passed, wait
+from mav_common import connect, fail, mavlink, mode_name, passed, wait
 
 m, hb = connect()
 if hb.type != mavlink.MAV_TYPE_QUADROTOR:
     fail(f"HEARTBEAT type {hb.type}, expected MAV_TYPE_QUADROTOR")
-if hb.autopilot != mavlink.MAV_AUTOPILOT_GENERIC:
-    fail(f"HEARTBEAT autopilot {hb.autopilot}, expected MAV_AUTOPILOT_GENERIC")
+if hb.autopilot != mavlink.MAV_AUTOPILOT_PX4:
+    fail(f"HEARTBEAT autopilot {hb.autopilot}, expected MAV_AUTOPILOT_PX4")
 if not hb.base_mode & mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED:
     fail("base_mode without MAV_MODE_FLAG_CUSTOM_MODE_ENABLED")
-if hb.custom_mode not in (0, 1, 2, 3):
-    fail(f"custom_mode {hb.custom_mode} is not a supertwist flight mode")
+if mode_name(hb) not in ("MANUAL", "ALTCTL", "POSCTL", "MISSION"):
+    fail(f"custom_mode {hb.custom_mode} ({mode_name(hb)}) is not a PX4 mode supertwist flies")
 
 wanted = ["ATTITUDE", "LOCAL_POSITION_NED", "GLOBAL_POSITION_INT", "SYS_STATUS",
           "GPS_RAW_INT", "VFR_HUD", "EXTENDED_SYS_STATE", "HEARTBEAT"]

@@ -35,7 +35,7 @@ old = names["LIM_TILT_DEG"]
 if abs(old - 35.0) > 1e-3:
     fail(f"LIM_TILT_DEG is {old}, expected the default 35")
 
-result, texts = set_mode(m, 0)
+result, texts = set_mode(m, "MANUAL")
 if result != mavlink.MAV_RESULT_ACCEPTED:
     fail(f"manual mode: {result} {texts}")
 result, texts = arm(m)
