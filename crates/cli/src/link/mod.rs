@@ -9,8 +9,9 @@
 //! it, so tests are exact and a faster-than-real-time run keeps the protocol consistent.
 //! [`transport::UdpTransport`] moves the frames over UDP.
 //!
-//! Identity: system 1, component 1, MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_GENERIC; the flight mode
-//! is HEARTBEAT's `custom_mode` = [`FlightMode::number`].
+//! Identity: system 1, component 1, MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_PX4; the flight mode is
+//! HEARTBEAT's `custom_mode` in PX4's encoding ([`px4_mode`]), so that MAVSDK, MAVProxy and
+//! QGroundControl name and switch it.
 //!
 //! # How the engine drives it, each tick
 //! 1. `transport.poll(t, &mut link)` — feeds every pending datagram to [`Link::receive`].

@@ -20,8 +20,11 @@
 //!
 //! # What the ground station's commands do
 //! The controller knows modes, arming and missions; the link's commands map onto them:
-//! - SET_MODE / DO_SET_MODE: the controller's mode request (it may refuse, with the reason);
-//! - ARM / DISARM: arms, or disarms on the ground (disarming in flight is refused: land first);
+//! - SET_MODE / DO_SET_MODE (PX4 modes): MANUAL, ALTCTL, POSCTL and AUTO.MISSION are the
+//!   controller's mode requests (it may refuse, with the reason); AUTO.LOITER is GPS fixed at
+//!   the current point; AUTO.TAKEOFF, AUTO.RTL and AUTO.LAND are the commands below;
+//! - ARM / DISARM: arms, or disarms on the ground (disarming in flight is refused, land first,
+//!   unless forced with param2 = 21196);
 //! - MISSION_START: reloads the mission (from its first item) and asks for autonomous mode;
 //! - NAV_TAKEOFF, NAV_LAND, NAV_RETURN_TO_LAUNCH (armed only): fly a one-item mission (take off
 //!   to the altitude and hold there, land where the vehicle is, return home and land) in

@@ -324,12 +324,16 @@ pub fn item_from_raw(
         item.yaw = yaw_of(p[3], YawSetting::Hold)?;
     }
 
-    // Coordinates may be unset (NaN, or 0,0 in a global frame, as ArduPilot reads it) for
-    // take-off, land and waypoints: the vehicle's position then (where the previous item ends).
-    let optional_xy = matches!(
-        kind,
-        ItemKind::Takeoff | ItemKind::Land | ItemKind::Waypoint
-    );
+    // Coordinates may be unset (NaN, or 0,0 in a global frame) for take-off and land, and 0,0
+    // in a global frame for a waypoint (as ArduPilot reads it): the vehicle's position then
+    // (where the previous item ends). A waypoint without a latitude stays an error.
+    let optional_xy = match kind {
+        ItemKind::Takeoff | ItemKind::Land => true,
+        ItemKind::Waypoint => {
+            matches!(coords, Coords::Amsl | Coords::Relative) && raw.x == 0.0 && raw.y == 0.0
+        }
+        _ => false,
+    };
     let xy_unset = match coords {
         Coords::Amsl | Coords::Relative => {
             raw.x.is_nan() || raw.y.is_nan() || (raw.x == 0.0 && raw.y == 0.0)
@@ -728,5 +732,136 @@ pub fn item_to_raw(item: &MissionItem, home: &LocalFrame) -> RawItem {
                 z: g.alt_m - home.home().alt_m,
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod convert_tests {
+    use super::*;
+
+    fn home() -> LocalFrame {
+        LocalFrame::new(GeoPoint::DEFAULT_HOME).unwrap()
+    }
+
+    fn raw(command: u16, frame: u8, params: [f64; 4], x: f64, y: f64, z: f64) -> RawItem {
+        RawItem {
+            command,
+            frame,
+            params,
+            x,
+            y,
+            z,
+        }
+    }
+
+    fn local_wp(e: f64, n: f64) -> RawItem {
+        raw(CMD_WAYPOINT, FRAME_LOCAL_ENU, [0.0; 4], e, n, 5.0)
+    }
+
+    #[test]
+    fn do_items_shape_the_items_they_belong_to_and_keep_their_numbers() {
+        let m = [
+            raw(
+                CMD_TAKEOFF,
+                FRAME_GLOBAL_RELATIVE_ALT,
+                [0.0; 4],
+                0.0,
+                0.0,
+                5.0,
+            ),
+            raw(
+                CMD_CHANGE_SPEED,
+                FRAME_MISSION,
+                [1.0, 3.0, -1.0, 0.0],
+                0.0,
+                0.0,
+                0.0,
+            ),
+            raw(
+                CMD_CONDITION_YAW,
+                FRAME_MISSION,
+                [90.0, 0.0, 1.0, 0.0],
+                0.0,
+                0.0,
+                0.0,
+            ),
+            local_wp(10.0, 0.0),
+            raw(2000, FRAME_MISSION, [0.0; 4], 0.0, 0.0, 0.0),
+            raw(
+                CMD_DELAY,
+                FRAME_MISSION,
+                [4.0, -1.0, -1.0, -1.0],
+                0.0,
+                0.0,
+                0.0,
+            ),
+            raw(CMD_RTL, FRAME_MISSION, [0.0; 4], 0.0, 0.0, 0.0),
+        ];
+        let c = convert_mission(&m, &home()).unwrap();
+        assert_eq!(c.items.len(), 4);
+        assert_eq!(c.seq, vec![0, 3, 5, 6]);
+        assert_eq!(c.reached_seq, vec![2, 4, 5, 6]);
+        assert_eq!(c.payload, vec![(Some(1), 4, "IMAGE_START_CAPTURE")]);
+        // The take-off at 0,0 is over home.
+        assert!(c.items[0].target.x.abs() < 1e-9 && c.items[0].target.y.abs() < 1e-9);
+        assert_eq!(c.items[0].speed_mps, None);
+        assert_eq!(c.items[1].speed_mps, Some(3.0));
+        // 90° from north (NED) is east: ENU heading 0.
+        let YawSetting::Heading(h) = c.items[1].yaw else {
+            panic!("{:?}", c.items[1].yaw)
+        };
+        assert!(h.abs() < 1e-9);
+        // The delay holds where the waypoint ends.
+        assert_eq!(c.items[2].hold_s, 4.0);
+        assert_eq!(c.items[2].target, c.items[1].target);
+    }
+
+    #[test]
+    fn do_jump_repeats_its_items_and_is_bounded() {
+        let m = [
+            local_wp(0.0, 5.0),
+            local_wp(5.0, 5.0),
+            raw(
+                CMD_DO_JUMP,
+                FRAME_MISSION,
+                [0.0, 2.0, 0.0, 0.0],
+                0.0,
+                0.0,
+                0.0,
+            ),
+            raw(CMD_RTL, FRAME_MISSION, [0.0; 4], 0.0, 0.0, 0.0),
+        ];
+        let c = convert_mission(&m, &home()).unwrap();
+        assert_eq!(c.seq, vec![0, 1, 0, 1, 0, 1, 3]);
+        let mut forever = m;
+        forever[2].params[1] = -1.0;
+        let (i, p) = convert_mission(&forever, &home()).unwrap_err();
+        assert_eq!((i, p.field), (2, "param2"));
+        let mut huge = m;
+        huge[2].params[1] = 1000.0;
+        let (_, p) = convert_mission(&huge, &home()).unwrap_err();
+        assert!(p.expected.contains("at most"), "{p}");
+    }
+
+    #[test]
+    fn unsupported_commands_are_named_with_the_supported_list() {
+        let m = [raw(183, FRAME_MISSION, [0.0; 4], 0.0, 0.0, 0.0)];
+        let (i, p) = convert_mission(&m, &home()).unwrap_err();
+        assert_eq!(i, 0);
+        assert_eq!(p.kind, ProblemKind::UnsupportedCommand);
+        assert!(p.value.contains("183 (DO_SET_SERVO)"), "{p}");
+        assert!(p.expected.contains("178 DO_CHANGE_SPEED"), "{p}");
+        let rel = [raw(
+            CMD_CONDITION_YAW,
+            FRAME_MISSION,
+            [30.0, 0.0, 1.0, 1.0],
+            0.0,
+            0.0,
+            0.0,
+        )];
+        assert_eq!(
+            convert_mission(&rel, &home()).unwrap_err().1.field,
+            "param4"
+        );
     }
 }

@@ -376,7 +376,7 @@ mod tests {
     fn plan_errors_name_the_field() {
         let cases = [
             (
-                r#"{"command": 178, "frame": 2, "params": [0,5,-1,0,0,0,0], "type": "SimpleItem"}"#,
+                r#"{"command": 183, "frame": 2, "params": [1,1500,0,0,0,0,0], "type": "SimpleItem"}"#,
                 "command",
             ),
             (
