@@ -75,10 +75,12 @@ enum Command {
     /// time or faster.
     #[command(
         long_about = "Fly a scenario (default: an empty one, landed at home in manual mode) \
-        as a MAVLink 2 vehicle: system 1, component 1, a quadrotor with a generic autopilot. It \
+        as a MAVLink 2 vehicle: system 1, component 1, a quadrotor reporting PX4's flight modes \
+        (autopilot PX4, so that MAVSDK, MAVProxy and QGroundControl name and switch them). It \
         sends HEARTBEAT and telemetry to the ground station's address (udpout) and accepts \
-        SET_MODE, COMMAND_LONG (arm, modes, take-off, land, RTL, mission start), MANUAL_CONTROL, \
-        the mission protocol and the parameter protocol.\n\n\
+        SET_MODE, COMMAND_LONG/INT as PX4 answers them (arm, PX4 modes, take-off, land, RTL, \
+        mission start, message intervals and requests), MANUAL_CONTROL, the mission protocol \
+        and the parameter protocol.\n\n\
         The vehicle starts disarmed if it starts on the ground. The simulation runs --speed \
         times faster than real time (paced by absolute deadlines, so it does not drift); \
         --speed 0 runs as fast as possible. It ends after --duration seconds of simulated \
