@@ -85,6 +85,14 @@ impl CampaignOutcome {
                 }
             }
         }
+        // Runs that completed but did not finish the mission or did not land.
+        if let Some(c) = s["outcome_counts"].as_object() {
+            for k in ["mission_incomplete", "mission_complete_not_landed"] {
+                if let Some(v) = c.get(k).and_then(Value::as_u64).filter(|&v| v > 0) {
+                    failures.push_str(&format!(", {v} {}", k.replace('_', " ")));
+                }
+            }
+        }
         let timing = if self.jobs > 0 {
             format!(
                 " in {:.2} s on {} thread{}",

@@ -3,7 +3,9 @@
 //! scenario; fly a scenario as a MAVLink vehicle for a ground station (`supertwist link`).
 //!
 //! Exit codes: 0 success; 1 an error (bad scenario, I/O); 2 a usage error (clap); 3 the run's
-//! outputs were written but the flight did not complete (crashed, diverged, flyaway, ...).
+//! outputs were written but the flight did not complete (crashed, diverged, flyaway, ...);
+//! 4 `check-gains`: a gain condition fails; 5 the run reached its end but its mission is not
+//! complete.
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -17,6 +19,8 @@ use supertwist_sim::Scenario;
 
 /// Exit code of a run whose flight did not complete.
 const EXIT_FLIGHT_FAILED: u8 = 3;
+/// Exit code of a run that reached its end (status completed) with its mission not complete.
+const EXIT_MISSION_INCOMPLETE: u8 = 5;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -29,7 +33,9 @@ const EXIT_FLIGHT_FAILED: u8 = 3;
                   `supertwist run` flies the paper's Section V forest-fire mission and writes \
                   its log, summary, Figures 1-7 and an HTML report; give it a scenario file to \
                   fly your own (`supertwist scenario --print-default` shows every field).\n\n\
-                  Exit codes: 0 success, 1 error, 2 usage error, 3 the flight did not complete."
+                  Exit codes: 0 success, 1 error, 2 usage error, 3 the flight did not complete, \
+                  4 check-gains: a gain condition fails, 5 the run reached its end but the \
+                  mission is not complete."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -42,7 +48,8 @@ enum Command {
     /// figures and report.
     #[command(
         long_about = "Run a scenario and write, into the output directory:\n  \
-        log.csv        one row per plant step (or every N steps with --log-every N)\n  \
+        log.csv        one row every 10 ms (100 Hz; --log-every N for every N steps, \
+        --log-full for every step)\n  \
         log.ulg        the same rows in PX4 ULog (Flight Review, PlotJuggler, pyulog), the \
         gains as parameters, mode changes and refusals as logged strings\n  \
         summary.json   status, steps, wall time, force limit, metrics, switches, events\n  \
@@ -53,7 +60,10 @@ enum Command {
         file; a non-empty directory without that marker is refused unless --force. Every file \
         is written to a temp file and renamed, so a failed run leaves no half-written output. \
         When the flight does not complete (crash, divergence, flyaway) the outputs are still \
-        written, the log ending at the failure, and the exit code is 3."
+        written, the log ending at the failure, and the exit code is 3. A run that reaches its \
+        end with its mission not complete exits with 5.\n\n\
+        With --mission FILE and no [sim] duration_s in the scenario file, the flight runs \
+        until landed and disarmed, for at most 1800 s."
     )]
     Run(RunCmd),
     /// Print the gain conditions (32) and (36) per channel with their margins, for given
@@ -210,10 +220,15 @@ struct RunCmd {
     /// Output directory. Default: out/<scenario name>/.
     #[arg(long, short, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Write one log row every N plant steps (the last instant is always written).
-    #[arg(long, value_name = "N", default_value_t = 1,
+    /// Write one log.csv row every N plant steps (the last instant is always written).
+    /// Default: 100 Hz, N = 0.01 s / dt (10 at the default 1 ms step). The figures and
+    /// metrics do not depend on it.
+    #[arg(long, value_name = "N", conflicts_with = "log_full",
           value_parser = clap::value_parser!(u64).range(1..))]
-    log_every: u64,
+    log_every: Option<u64>,
+    /// Write every plant step to log.csv (--log-every 1; about 54 MB for the 80 s mission).
+    #[arg(long)]
+    log_full: bool,
     /// Write into a non-empty directory that supertwist did not create.
     #[arg(long)]
     force: bool,
@@ -297,7 +312,7 @@ enum PerturbationArg {
 }
 
 #[derive(Args, Debug)]
-#[command(group = clap::ArgGroup::new("action").required(true).args(["print_default", "check"]))]
+#[command(group = clap::ArgGroup::new("action").required(true).args(["print_default", "check", "resolve"]))]
 struct ScenarioCmd {
     /// Print the full default scenario (the forest-fire mission), every field with its default
     /// and a comment, to copy and edit.
@@ -306,6 +321,10 @@ struct ScenarioCmd {
     /// Parse and validate a scenario file, and print what it runs.
     #[arg(long, value_name = "FILE")]
     check: Option<PathBuf>,
+    /// Print a scenario file resolved over its chain of bases (`base = ...`), every field
+    /// written out.
+    #[arg(long, value_name = "FILE")]
+    resolve: Option<PathBuf>,
 }
 
 /// Six numbers, one per channel.
@@ -396,6 +415,7 @@ fn cmd_pil(c: PilCmd) -> Result<ExitCode> {
                 log_every,
                 force: c.force,
                 progress: !c.quiet,
+                stop_when_landed: false,
             },
             firmware: c.firmware,
             host_f32: c.host_f32,
@@ -404,10 +424,11 @@ fn cmd_pil(c: PilCmd) -> Result<ExitCode> {
     )?;
     let r = &outcome.result;
     let line = format!(
-        "{name} (processor in the loop): {status}; {steps} steps ({t:.1} s simulated) in \
+        "{name} (processor in the loop): {status}; {outcome}; {steps} steps ({t:.1} s simulated) in \
          {wall:.2} s; report: {report}",
         name = loaded.scenario.name,
         status = r.status,
+        outcome = r.outcome,
         steps = r.steps,
         t = r.end_time_s,
         wall = r.wall_s,
@@ -424,13 +445,22 @@ fn cmd_pil(c: PilCmd) -> Result<ExitCode> {
 
 fn cmd_run(c: RunCmd) -> Result<ExitCode> {
     let mut loaded = load_scenario(c.scenario.as_deref())?;
+    let mut stop_when_landed = false;
     if let Some(m) = &c.mission {
+        stop_when_landed = !run::file_sets_duration(&loaded);
         run::apply_mission_file(&mut loaded, m)?;
+        if stop_when_landed {
+            run::fly_until_landed(&mut loaded);
+        }
     }
     if let Some(v) = &c.variant {
         supertwist_cli::campaign::apply_variant(&mut loaded, v)?;
     }
-    let log_every = usize::try_from(c.log_every).context("--log-every is too large")?;
+    let log_every = match (c.log_full, c.log_every) {
+        (true, _) => 1,
+        (false, Some(n)) => usize::try_from(n).context("--log-every is too large")?,
+        (false, None) => run::default_log_every(loaded.scenario.sim.dt_s),
+    };
     let outcome = run::run(
         &loaded,
         &RunArgs {
@@ -438,14 +468,16 @@ fn cmd_run(c: RunCmd) -> Result<ExitCode> {
             log_every,
             force: c.force,
             progress: !c.quiet,
+            stop_when_landed,
         },
     )?;
     let r = &outcome.result;
     let line = format!(
-        "{name}: {status}; {steps} steps ({t:.1} s simulated) in {wall:.2} s ({sps:.0} steps/s), \
+        "{name}: {status}; {outcome}; {steps} steps ({t:.1} s simulated) in {wall:.2} s ({sps:.0} steps/s), \
          {total:.2} s with outputs; {rows} log rows; report: {report}",
         name = loaded.scenario.name,
         status = r.status,
+        outcome = r.outcome,
         steps = r.steps,
         t = r.end_time_s,
         wall = r.wall_s,
@@ -454,12 +486,15 @@ fn cmd_run(c: RunCmd) -> Result<ExitCode> {
         rows = outcome.log_rows,
         report = outcome.out_dir.join("report.html").display(),
     );
-    if r.status.is_completed() {
-        println!("{line}");
-        Ok(ExitCode::SUCCESS)
-    } else {
+    if !r.status.is_completed() {
         eprintln!("supertwist: flight did not complete: {line}");
         Ok(ExitCode::from(EXIT_FLIGHT_FAILED))
+    } else if r.outcome.mission_incomplete() {
+        eprintln!("supertwist: the mission is not complete: {line}");
+        Ok(ExitCode::from(EXIT_MISSION_INCOMPLETE))
+    } else {
+        println!("{line}");
+        Ok(ExitCode::SUCCESS)
     }
 }
 
@@ -565,6 +600,14 @@ fn cmd_check_gains(c: CheckGainsCmd) -> Result<()> {
 fn cmd_scenario(c: ScenarioCmd) -> Result<()> {
     if c.print_default {
         print!("{}", Scenario::default_commented_toml());
+    }
+    if let Some(path) = &c.resolve {
+        let loaded = load_scenario(Some(path))?;
+        print!(
+            "# {} resolved over its bases\n{}",
+            path.display(),
+            loaded.scenario.to_toml_string()
+        );
     }
     if let Some(path) = c.check {
         let loaded = load_scenario(Some(&path))?;

@@ -76,6 +76,45 @@ pub fn render(input: &ReportInput) -> String {
         let _ = write!(h, ": {}", esc(cause));
     }
     h.push_str("</p>\n");
+    if let Some(o) = s.get("outcome") {
+        let flag = |k: &str| o.get(k).and_then(Value::as_bool).unwrap_or(false);
+        let n = |k: &str| o.get(k).and_then(Value::as_u64).unwrap_or(0);
+        let (reached, total) = (n("items_reached"), n("items_total"));
+        let mission = if total == 0 {
+            "no mission".to_string()
+        } else if flag("mission_complete") {
+            format!("mission complete ({total} of {total} items)")
+        } else {
+            format!("mission <b>not</b> complete ({reached} of {total} items reached)")
+        };
+        let landing = if flag("landed") {
+            "landed and disarmed"
+        } else if flag("ended_airborne") {
+            "<b>still in the air</b> at the end"
+        } else {
+            "on the ground, no landing detected"
+        };
+        let good = (total == 0 || flag("mission_complete")) && !flag("ended_airborne");
+        let _ = writeln!(
+            h,
+            "<p>Outcome: <span class=\"status {}\">{mission}; {landing}</span>.</p>",
+            if good { "ok" } else { "bad" }
+        );
+    }
+    if let Some(d) = s.get("plant_vs_nominal").and_then(Value::as_array) {
+        if d.is_empty() {
+            h.push_str("<p>The plant is the controller's nominal model.</p>\n");
+        } else {
+            h.push_str("<p>The plant differs from the controller's nominal model: ");
+            let items: Vec<String> = d
+                .iter()
+                .filter_map(Value::as_str)
+                .map(|t| esc(t).to_string())
+                .collect();
+            h.push_str(&items.join("; "));
+            h.push_str(".</p>\n");
+        }
+    }
     h.push_str("<nav>");
     for (id, label) in [
         ("metrics", "Metrics"),

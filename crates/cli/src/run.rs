@@ -4,7 +4,7 @@
 //!
 //! | file | content |
 //! |---|---|
-//! | `log.csv` | one row per plant step (or every N with `--log-every N`, always ending with the last instant), columns of `LogRow::CSV_HEADER` |
+//! | `log.csv` | one row every 10 ms ([`DEFAULT_LOG_RATE_HZ`]; every N plant steps with `--log-every N`, every step with `--log-full`; always ending with the last instant), columns of `LogRow::CSV_HEADER` |
 //! | `log.ulg` | the same flight as PX4 ULog topics at PX4's default logging rates ([`crate::ulog::UlogSink`]), the controller's parameters ([`crate::link::params`]) as its parameters, mode changes, refusals and mission events as logged strings; opens in Flight Review, PlotJuggler, pyulog |
 //! | `summary.json` | status, steps, times, the force limit, metrics, switches, events |
 //! | `fig1_aerial_xy.{svg,png}` … `fig7_rotor_forces.{svg,png}` | the paper's Figures 1–7 ([`crate::figures`]) |
@@ -51,6 +51,9 @@ pub fn load_scenario(path: Option<&Path>) -> Result<LoadedScenario> {
         }),
         Some(p) => {
             let scenario = Scenario::from_file(p).map_err(anyhow::Error::new)?;
+            if let Some(w) = scenario.idle_warning() {
+                eprintln!("supertwist: warning: {w}");
+            }
             // Parsed above, so the file is readable UTF-8 within the size limit.
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("cannot read {}", p.display()))?;
@@ -77,6 +80,50 @@ pub fn apply_mission_file(loaded: &mut LoadedScenario, path: &Path) -> Result<()
         parsed.items.len()
     );
     Ok(())
+}
+
+/// Rate of `log.csv` unless `--log-every` or `--log-full` says otherwise, Hz: 100 Hz resolves
+/// the attitude loop (time constant 67 ms) and keeps the 80 s mission's log near 5 MB (54 MB
+/// at every 1 ms step). The figures come from the in-memory copy ([`crate::tee`]), not from
+/// this log.
+pub const DEFAULT_LOG_RATE_HZ: f64 = 100.0;
+
+/// The `--log-every` of [`DEFAULT_LOG_RATE_HZ`] for plant step `dt_s` (s): at least 1.
+pub fn default_log_every(dt_s: f64) -> usize {
+    let n = (1.0 / (DEFAULT_LOG_RATE_HZ * dt_s)).round();
+    if n.is_finite() && n >= 1.0 {
+        n as usize
+    } else {
+        1
+    }
+}
+
+/// Upper bound of a flight of `run --mission FILE` whose scenario file gives no
+/// `[sim] duration_s`, s: it runs until landed and disarmed, for at most this long. Half an
+/// hour is beyond the endurance of a battery of this vehicle class (about 20 min).
+pub const MISSION_FILE_LIMIT_S: f64 = 1800.0;
+
+/// True if the scenario file the user wrote sets `[sim] duration_s` itself (the built-in
+/// scenario counts as not setting it: its 80 s belong to the paper's mission).
+pub fn file_sets_duration(loaded: &LoadedScenario) -> bool {
+    if loaded.origin == supertwist_sim::scenario::FOREST_FIRE_ORIGIN {
+        return false;
+    }
+    let Ok(table) = loaded.text.parse::<toml::Table>() else {
+        return true;
+    };
+    table.get("sim").and_then(|s| s.get("duration_s")).is_some()
+}
+
+/// For `run --mission FILE` when the scenario file does not set `duration_s`
+/// ([`file_sets_duration`], asked before the mission file is applied): fly until landed and
+/// disarmed ([`RunArgs::stop_when_landed`]), bounded by [`MISSION_FILE_LIMIT_S`].
+pub fn fly_until_landed(loaded: &mut LoadedScenario) {
+    loaded.scenario.sim.duration_s = MISSION_FILE_LIMIT_S;
+    loaded.origin = format!(
+        "{}; until landed and disarmed, at most {MISSION_FILE_LIMIT_S} s",
+        loaded.origin
+    );
 }
 
 /// Streams each row and record to the CSV and the ULog sinks.
@@ -108,6 +155,8 @@ pub struct RunArgs {
     pub force: bool,
     /// Show a progress bar (on a terminal, for runs longer than about a second).
     pub progress: bool,
+    /// End the flight when it has landed and disarmed ([`RunOptions::stop_when_landed`]).
+    pub stop_when_landed: bool,
 }
 
 /// What a finished `run` produced.
@@ -214,6 +263,7 @@ pub fn run_flown_by(
             RunOptions {
                 log_every: 1,
                 progress: Some(&mut on_progress),
+                stop_when_landed: args.stop_when_landed,
             },
         );
         progress.finish();
@@ -309,10 +359,66 @@ pub fn summary_json(
     map.insert("origin".into(), json!(loaded.origin));
     map.insert("duration_s".into(), json!(loaded.scenario.duration_s()));
     map.insert(
+        "plant_vs_nominal".into(),
+        json!(plant_vs_nominal(&loaded.scenario)),
+    );
+    map.insert(
         "supertwist_version".into(),
         json!(env!("CARGO_PKG_VERSION")),
     );
     Ok(v)
+}
+
+/// The plant's parameters that differ from the controller's nominal ones, in words, e.g.
+/// "mass 1.638 kg against a nominal 1.26 kg (+30.0 %)" (relative differences below 1e-9 are
+/// equal).
+pub fn plant_vs_nominal(scenario: &Scenario) -> Vec<String> {
+    let plant = &scenario.vehicle;
+    let nominal = scenario.controller_config().vehicle;
+    let pairs = [
+        ("mass", "kg", plant.mass, nominal.mass),
+        ("arm length", "m", plant.arm_length, nominal.arm_length),
+        ("inertia Ixx", "kg m²", plant.ixx, nominal.ixx),
+        ("inertia Iyy", "kg m²", plant.iyy, nominal.iyy),
+        ("inertia Izz", "kg m²", plant.izz, nominal.izz),
+        (
+            "rotor inertia",
+            "kg m²",
+            plant.rotor_inertia,
+            nominal.rotor_inertia,
+        ),
+        (
+            "thrust factor b",
+            "N s²",
+            plant.thrust_coeff,
+            nominal.thrust_coeff,
+        ),
+        (
+            "drag factor d",
+            "N m s²",
+            plant.torque_coeff,
+            nominal.torque_coeff,
+        ),
+        ("gravity", "m/s²", plant.gravity, nominal.gravity),
+        (
+            "maximum rotor speed",
+            "rad/s",
+            plant.omega_max,
+            nominal.omega_max,
+        ),
+    ];
+    pairs
+        .iter()
+        .filter(|(_, _, p, n)| (p - n).abs() > 1e-9 * n.abs().max(1e-300))
+        .map(|(name, unit, p, n)| {
+            let rel = if *n != 0.0 {
+                format!(" ({:+.1} %)", 100.0 * (p - n) / n)
+            } else {
+                String::new()
+            };
+            format!("{name} {p} {unit} against a nominal {n} {unit}{rel}")
+        })
+        .collect()
 }
 
 /// The progress bar: shown only on a terminal, and only once the run has taken more than

@@ -59,7 +59,7 @@ use crate::pilot::StickScript;
 use crate::scenario::schema::Scenario;
 use crate::schedule::{due_step, ModeSchedule};
 use crate::sensors::{SensorModel, SensorSuite, TrueState};
-use crate::status::{check_state, RunStatus};
+use crate::status::{check_state, Outcome, RunStatus};
 
 /// Largest number of switch records and of event records kept; later ones are counted only
 /// (the switch records are kept by the metrics, with the same bound).
@@ -75,6 +75,10 @@ pub struct RunOptions<'a> {
     /// Called with (simulation time s, duration s) about [`PROGRESS_CALLS`] times, and once at
     /// the end.
     pub progress: Option<&'a mut dyn FnMut(f64, f64)>,
+    /// End the run at the controller update that reports "landed and disarmed", before the
+    /// scenario's duration (which is then an upper bound): `supertwist run --mission FILE`
+    /// without a `duration_s`. The row of that update is the run's last.
+    pub stop_when_landed: bool,
 }
 
 impl Default for RunOptions<'_> {
@@ -82,6 +86,7 @@ impl Default for RunOptions<'_> {
         Self {
             log_every: 1,
             progress: None,
+            stop_when_landed: false,
         }
     }
 }
@@ -124,6 +129,8 @@ pub struct RunResult {
     pub wind_intervals: Vec<(f64, f64)>,
     /// The run's metrics.
     pub metrics: Metrics,
+    /// What the flight achieved (mission, landing), separate from `status`.
+    pub outcome: Outcome,
 }
 
 impl SensorSuite {
@@ -196,6 +203,9 @@ pub fn run_with_sensors(
         Ok(s) => s,
         Err(status) => return Simulation::invalid_result(scenario, status),
     };
+    if options.stop_when_landed {
+        sim.stop_when_landed();
+    }
     let log_every = options.log_every.max(1) as u64;
     let progress_every = (sim.steps() / PROGRESS_CALLS).max(1);
     let duration = scenario.duration_s();
@@ -304,6 +314,8 @@ pub struct Simulation<'a> {
     wall: Instant,
     /// The inputs of the latest controller update (for [`Simulation::controller_inputs`]).
     inputs: Option<Inputs>,
+    /// End the run at the update that reports landed and disarmed.
+    stop_when_landed: bool,
 }
 
 impl<'a> Simulation<'a> {
@@ -344,6 +356,10 @@ impl<'a> Simulation<'a> {
             records_dropped: 0,
             wind_intervals: scenario.wind_intervals(),
             metrics: Metrics::default(),
+            outcome: Outcome {
+                items_total: scenario.mission.items.len(),
+                ..Outcome::default()
+            },
         }
     }
 
@@ -407,9 +423,16 @@ impl<'a> Simulation<'a> {
             sticks: None,
             wall,
             inputs: None,
+            stop_when_landed: false,
         };
         s.update_and_observe();
         Ok(s)
+    }
+
+    /// Ends the run at the controller update that reports "landed and disarmed" (from then on
+    /// [`Simulation::is_finished`]); the scenario's duration stays the upper bound.
+    pub fn stop_when_landed(&mut self) {
+        self.stop_when_landed = true;
     }
 
     /// The scenario being run.
@@ -427,7 +450,8 @@ impl<'a> Simulation<'a> {
         self.k
     }
 
-    /// The last step of the run, ⌈duration / dt⌉: the run ends there unless it fails earlier.
+    /// The last step of the run, ⌈duration / dt⌉: the run ends there unless it fails earlier
+    /// (or lands, with [`Simulation::stop_when_landed`]: then the step of the landing).
     pub fn steps(&self) -> u64 {
         self.n
     }
@@ -647,6 +671,24 @@ impl<'a> Simulation<'a> {
         self.controller.fill_telemetry(&mut self.telemetry);
         let tel = &self.telemetry;
         for event in cmd.events.iter() {
+            let outcome = &mut result.outcome;
+            match event {
+                Event::WaypointReached(i) => {
+                    outcome.items_reached = outcome.items_reached.max(usize::from(i) + 1);
+                }
+                Event::MissionComplete => {
+                    outcome.mission_complete = true;
+                    outcome.items_reached = outcome.items_total;
+                }
+                Event::Disarmed => {
+                    outcome.landed = true;
+                    if self.stop_when_landed {
+                        // The row of this step is the last one.
+                        self.n = k;
+                    }
+                }
+                _ => {}
+            }
             if let Event::ModeChanged { from, to, reason } = event {
                 self.metrics.controller_switch(t, from, to, reason.text());
             } else {
@@ -679,7 +721,12 @@ impl<'a> Simulation<'a> {
     pub fn finish(self) -> RunResult {
         let k = self.k;
         let dt = self.dt;
+        let on_ground = self.plant.state().on_ground;
         let mut result = self.result;
+        // "Landed" needs the landing to hold at the end: a re-armed take-off after it does not
+        // count.
+        result.outcome.landed &= on_ground && !self.controller.is_armed();
+        result.outcome.ended_airborne = !on_ground;
         result.status = self.failed.unwrap_or(RunStatus::Completed);
         result.steps = k;
         result.end_time_s = k as f64 * dt;

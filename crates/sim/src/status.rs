@@ -176,3 +176,75 @@ pub(crate) fn check_state(
     }
     None
 }
+
+/// What a flight achieved, separate from how the run ended ([`RunStatus`]): a run can reach its
+/// duration ("completed") with the vehicle still in the air, mid-mission. Built from the run's
+/// events and its last state.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct Outcome {
+    /// The controller reported the mission complete (its last item done).
+    pub mission_complete: bool,
+    /// The run ended on the ground after a detected landing (the "landed and disarmed" event).
+    pub landed: bool,
+    /// Mission items reached: the highest index reached + 1 (all of them once complete).
+    pub items_reached: usize,
+    /// Items in the mission flown (0 without a mission).
+    pub items_total: usize,
+    /// The last state was off the ground.
+    pub ended_airborne: bool,
+}
+
+impl Outcome {
+    /// The mission (if any) was completed and the vehicle landed: what a campaign counts as a
+    /// success, together with status `completed`. A run without a mission succeeds when it
+    /// did not end in the air.
+    pub fn is_success(&self) -> bool {
+        if self.items_total == 0 {
+            !self.ended_airborne
+        } else {
+            self.mission_complete && self.landed
+        }
+    }
+
+    /// The mission exists and was not completed.
+    pub fn mission_incomplete(&self) -> bool {
+        self.items_total > 0 && !self.mission_complete
+    }
+
+    /// One class name for counting: `mission_complete_landed` (with status completed, a
+    /// success), `mission_complete_not_landed`, `mission_incomplete_airborne`,
+    /// `mission_incomplete_on_ground`, `no_mission_airborne`, `no_mission_on_ground`.
+    pub fn class(&self) -> &'static str {
+        match (self.items_total > 0, self.mission_complete) {
+            (true, true) if self.landed => "mission_complete_landed",
+            (true, true) => "mission_complete_not_landed",
+            (true, false) if self.ended_airborne => "mission_incomplete_airborne",
+            (true, false) => "mission_incomplete_on_ground",
+            (false, _) if self.ended_airborne => "no_mission_airborne",
+            (false, _) => "no_mission_on_ground",
+        }
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.items_total == 0 {
+            write!(f, "no mission")?;
+        } else if self.mission_complete {
+            write!(f, "mission complete ({0}/{0} items)", self.items_total)?;
+        } else {
+            write!(
+                f,
+                "mission NOT complete ({}/{} items)",
+                self.items_reached, self.items_total
+            )?;
+        }
+        if self.landed {
+            write!(f, ", landed")
+        } else if self.ended_airborne {
+            write!(f, ", ended in the air")
+        } else {
+            write!(f, ", on the ground (no landing detected)")
+        }
+    }
+}

@@ -59,6 +59,7 @@ fn a_run_writes_one_row_per_log_every_steps_plus_the_last() {
         RunOptions {
             log_every: 300,
             progress: None,
+            ..Default::default()
         },
     );
     let text = String::from_utf8(sink.finish().unwrap()).unwrap();
@@ -81,6 +82,7 @@ fn progress_is_reported_a_bounded_number_of_times_and_at_the_end() {
         RunOptions {
             log_every: 1,
             progress: Some(&mut cb),
+            ..Default::default()
         },
     );
     assert!(calls.len() > 10 && calls.len() <= 202, "{}", calls.len());

@@ -18,6 +18,7 @@ fn run_with(s: &Scenario, log_every: usize) -> (RunResult, Vec<LogRow>) {
         RunOptions {
             log_every,
             progress: None,
+            ..Default::default()
         },
     );
     (r, sink.rows)

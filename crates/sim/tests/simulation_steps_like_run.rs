@@ -139,6 +139,7 @@ fn the_sink_gets_every_record_in_time_order_whatever_the_decimation() {
         RunOptions {
             log_every: 1000,
             progress: None,
+            ..Default::default()
         },
     );
     assert_eq!(rec.1, 5, "rows 0, 1000, 2000, 3000, 4000");

@@ -148,13 +148,37 @@ pub fn render(input: &CampaignReportInput) -> String {
             );
         }
     }
+    h.push_str("</table>\n<h2>Outcome</h2>\n<table>\n");
+    if let Some(counts) = s["outcome_counts"].as_object() {
+        for (k, v) in counts {
+            let cls = if k == "mission_complete_landed" {
+                "ok"
+            } else if v.as_u64().unwrap_or(0) > 0 {
+                "bad"
+            } else {
+                ""
+            };
+            let label = match k.as_str() {
+                "mission_complete_landed" => "completed, mission complete, landed (success)",
+                "mission_complete_not_landed" => "completed, mission complete, not landed",
+                "mission_incomplete" => "completed, mission not complete",
+                "run_failed" => "run did not complete (see Status)",
+                other => other,
+            };
+            let _ = writeln!(
+                h,
+                "<tr class=\"{cls}\"><th>{}</th><td class=\"num\">{v}</td></tr>",
+                esc(label)
+            );
+        }
+    }
     h.push_str("</table>\n");
     stats_table(&mut h, "Metrics over the runs", s.get("metrics"), true);
     h.push_str("<h2>Worst runs</h2>\n");
     match s["worst_runs"].as_array() {
         Some(w) if !w.is_empty() => {
             h.push_str(
-                "<table>\n<tr><th>run</th><th>status</th><th>at [s]</th><th>cause</th>\
+                "<table>\n<tr><th>run</th><th>status</th><th>outcome</th><th>at [s]</th><th>cause</th>\
                  <th>max error [m]</th><th>replay</th></tr>\n",
             );
             for r in w {
@@ -165,10 +189,11 @@ pub fn render(input: &CampaignReportInput) -> String {
                 };
                 let _ = writeln!(
                     h,
-                    "<tr class=\"{cls}\"><td class=\"num\">{}</td><td>{}</td><td class=\"num\">{}</td>\
-                     <td>{}</td><td class=\"num\">{}</td><td><code>{}</code></td></tr>",
+                    "<tr class=\"{cls}\"><td class=\"num\">{}</td><td>{}</td><td>{}</td>\
+                     <td class=\"num\">{}</td><td>{}</td><td class=\"num\">{}</td><td><code>{}</code></td></tr>",
                     r["index"],
                     esc(r["status"].as_str().unwrap_or("")),
+                    esc(r["outcome"].as_str().unwrap_or("")),
                     num(&r["fail_t_s"]),
                     esc(r["cause"].as_str().unwrap_or("")),
                     num(&r["max_error_m"]),

@@ -46,7 +46,8 @@ pub fn text(o: &Output) -> (String, String) {
     )
 }
 
-/// A short scenario: a 3 s autonomous take-off to 2 m.
+/// A short scenario: a 3 s autonomous take-off to 1.5 m, reached at 2.5 s, so that its mission
+/// is complete within the run (exit code 0; an unfinished mission exits with 5).
 pub const TAKEOFF_3S: &str = r#"
 name = "takeoff_3s"
 
@@ -56,7 +57,7 @@ initial_mode = "autonomous"
 
 [[mission.items]]
 kind = "takeoff"
-z = 2.0
+z = 1.5
 "#;
 
 /// Writes `text` to `dir/name` and returns the path.

@@ -8,7 +8,7 @@
 use serde_json::{json, Map, Value};
 
 use super::envelope::Envelope;
-use super::exec::{RunRecord, Shard, METRICS, N_METRICS};
+use super::exec::{RunRecord, Shard, METRICS, N_METRICS, OUTCOME_CLASSES};
 
 /// Percentiles reported for each metric and sampled value (linear interpolation between the
 /// closest ranks of the sorted finite values, NumPy's default; p0 is the minimum, p100 the
@@ -222,7 +222,8 @@ pub fn replay_command(info: &CampaignInfo, index: u64) -> String {
     }
 }
 
-/// The records ordered worst first: unsuccessful before successful, then by largest position
+/// The records ordered worst first: unsuccessful (a failed run or a failed mission) before
+/// successful, then by largest position
 /// error (undefined or NaN counts as the largest), then by index.
 pub fn worst_first<'a>(records: &'a [RunRecord], info: &CampaignInfo) -> Vec<&'a RunRecord> {
     let mut v: Vec<&RunRecord> = records.iter().collect();
@@ -258,6 +259,13 @@ pub fn summary(info: &CampaignInfo, columns: &[String], records: &[RunRecord]) -
             json!(records.iter().filter(|r| r.status == s).count()),
         );
     }
+    let mut outcomes = Map::new();
+    for c in OUTCOME_CLASSES {
+        outcomes.insert(
+            c.into(),
+            json!(records.iter().filter(|r| r.outcome_class() == c).count()),
+        );
+    }
     let mut metrics = Map::new();
     for (k, (name, doc)) in METRICS.iter().enumerate() {
         let mut s = stats(records.iter().filter_map(|r| r.metrics[k]));
@@ -277,6 +285,9 @@ pub fn summary(info: &CampaignInfo, columns: &[String], records: &[RunRecord]) -
                 "seed": r.seed,
                 "status": r.status,
                 "success": r.success(info.success_max_error_m),
+                "outcome": r.outcome_class(),
+                "items_reached": r.metric("items_reached"),
+                "landed": r.metric("landed"),
                 "fail_t_s": r.fail_t_s,
                 "cause": r.cause,
                 "max_error_m": r.metric("max_error_m"),
@@ -285,8 +296,10 @@ pub fn summary(info: &CampaignInfo, columns: &[String], records: &[RunRecord]) -
         })
         .collect();
     let criterion = match info.success_max_error_m {
-        None => "status completed".to_string(),
-        Some(m) => format!("status completed and max_error_m <= {m} m"),
+        None => "status completed, mission complete and landed".to_string(),
+        Some(m) => {
+            format!("status completed, mission complete and landed, and max_error_m <= {m} m")
+        }
     };
     json!({
         "supertwist_version": env!("CARGO_PKG_VERSION"),
@@ -305,6 +318,7 @@ pub fn summary(info: &CampaignInfo, columns: &[String], records: &[RunRecord]) -
         "successes": successes,
         "success_rate": if n > 0 { successes as f64 / n as f64 } else { 0.0 },
         "status_counts": counts,
+        "outcome_counts": outcomes,
         "metrics": metrics,
         "sampled": sampled,
         "worst_runs": worst,
@@ -413,6 +427,9 @@ mod tests {
         let mut metrics = [None; N_METRICS];
         metrics[0] = err;
         metrics[1] = Some(0.1 * index as f64);
+        let at = |name: &str| METRICS.iter().position(|(n, _)| *n == name).unwrap();
+        metrics[at("landed")] = Some(1.0);
+        metrics[at("mission_complete")] = Some(1.0);
         RunRecord {
             index,
             seed: index * 7,
@@ -464,6 +481,27 @@ mod tests {
         assert_eq!(percentile(&v, 50.0), 3.0);
         assert_eq!(percentile(&v, 100.0), 5.0);
         assert!((percentile(&v, 5.0) - 1.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_completed_run_that_did_not_finish_its_mission_is_no_success_and_ranks_worst() {
+        let at = |name: &str| METRICS.iter().position(|(n, _)| *n == name).unwrap();
+        let mut airborne = rec(1, "completed", Some(0.1));
+        airborne.metrics[at("mission_complete")] = Some(0.0);
+        airborne.metrics[at("landed")] = Some(0.0);
+        let mut not_landed = rec(2, "completed", Some(0.2));
+        not_landed.metrics[at("landed")] = Some(0.0);
+        let recs = vec![rec(0, "completed", Some(3.0)), airborne, not_landed];
+        let s = summary(&info(), &["vehicle.mass".into()], &recs);
+        assert_eq!(s["successes"], 1);
+        assert!(s["success_rate"].as_f64().unwrap() < 1.0);
+        assert_eq!(s["outcome_counts"]["mission_incomplete"], 1);
+        assert_eq!(s["outcome_counts"]["mission_complete_not_landed"], 1);
+        assert_eq!(s["outcome_counts"]["mission_complete_landed"], 1);
+        let worst = s["worst_runs"].as_array().unwrap();
+        assert_eq!(worst[0]["index"], 2);
+        assert_eq!(worst[1]["index"], 1);
+        assert_eq!(worst[1]["outcome"], "mission_incomplete");
     }
 
     #[test]

@@ -15,14 +15,14 @@ use crate::sensors::SensorSuite;
 
 /// The per-run metrics of `campaign.csv`, in column order, with their meaning (see
 /// [`crate::metrics`] for the definitions of the underlying run metrics).
-pub const METRICS: [(&str, &str); 13] = [
+pub const METRICS: [(&str, &str); 15] = [
     (
         "max_error_m",
         "largest position error |p − p_ref| over the run, every mode, m",
     ),
     (
         "tracking_rmse_m",
-        "autonomous tracking RMSE (issue-4 exclusions), m",
+        "autonomous tracking RMSE, excluding 2 s after each entry into autonomous and each wind window with 3 s after it, m",
     ),
     (
         "tracking_max_error_m",
@@ -53,6 +53,14 @@ pub const METRICS: [(&str, &str); 13] = [
         "1 if the run ended on the ground and disarmed, else 0",
     ),
     ("end_time_s", "simulated time at the end of the run, s"),
+    (
+        "mission_complete",
+        "1 if the controller reported the mission complete, else 0 (undefined without a mission)",
+    ),
+    (
+        "items_reached",
+        "mission items reached (undefined without a mission)",
+    ),
 ];
 
 /// Number of per-run metrics.
@@ -86,14 +94,42 @@ impl RunRecord {
             .and_then(|i| self.metrics[i])
     }
 
-    /// Whether the run is a success: completed and, when `max_error_m` is given, its largest
-    /// position error at most that.
+    /// Whether the run is a success: completed, with its mission (if it has one) complete and
+    /// the vehicle landed, and, when `max_error_m` is given, its largest position error at
+    /// most that.
     pub fn success(&self, max_error_m: Option<f64>) -> bool {
         self.status == "completed"
+            && self.outcome_class() == OUTCOME_CLASSES[0]
             && match max_error_m {
                 None => true,
                 Some(limit) => self.metric("max_error_m").is_some_and(|e| e <= limit),
             }
+    }
+}
+
+/// What a run achieved, in the order `outcome_counts` lists them: status completed with the
+/// mission complete (or no mission) and landed; completed with the mission complete but not
+/// landed; completed with the mission not complete; not completed (crashed, diverged, ...).
+pub const OUTCOME_CLASSES: [&str; 4] = [
+    "mission_complete_landed",
+    "mission_complete_not_landed",
+    "mission_incomplete",
+    "run_failed",
+];
+
+impl RunRecord {
+    /// The run's class among [`OUTCOME_CLASSES`]. A run without a mission counts as "mission
+    /// complete".
+    pub fn outcome_class(&self) -> &'static str {
+        if self.status != "completed" {
+            OUTCOME_CLASSES[3]
+        } else if self.metric("mission_complete") == Some(0.0) {
+            OUTCOME_CLASSES[2]
+        } else if self.metric("landed") == Some(1.0) {
+            OUTCOME_CLASSES[0]
+        } else {
+            OUTCOME_CLASSES[1]
+        }
     }
 }
 
@@ -146,6 +182,7 @@ impl LogSink for CampaignSink<'_> {
 /// The record of a finished run.
 pub fn record_of(v: &Variant, r: &RunResult, last: Option<&LogRow>) -> RunRecord {
     let m = &r.metrics;
+    let has_mission = r.outcome.items_total > 0;
     let max_error = m
         .segments
         .iter()
@@ -165,6 +202,8 @@ pub fn record_of(v: &Variant, r: &RunResult, last: Option<&LogRow>) -> RunRecord
         last.map(LogRow::position_error),
         last.map(|row| f64::from(u8::from(row.on_ground && !row.armed))),
         Some(r.end_time_s),
+        has_mission.then_some(f64::from(u8::from(r.outcome.mission_complete))),
+        has_mission.then_some(r.outcome.items_reached as f64),
     ];
     let (fail_t_s, cause) = match r.status.failure() {
         // (A validation error of a variant has no file: drop its empty origin.)
@@ -201,6 +240,7 @@ pub fn run_traced(
     let options = RunOptions {
         log_every: if keep { 1 } else { grid.stride as usize },
         progress: None,
+        ..Default::default()
     };
     let r = run_with_sensors(scenario, &mut sensors, &mut sink, options);
     (r, sink.trace, sink.last)

@@ -50,6 +50,7 @@
 
 mod commented;
 pub(crate) mod error;
+pub mod layers;
 pub(crate) mod limits;
 mod mission;
 mod parse;

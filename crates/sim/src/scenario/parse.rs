@@ -9,7 +9,7 @@ use super::error::{clip, ScenarioError};
 use super::limits::MAX_FILE_BYTES;
 use super::schema::Scenario;
 use super::validate::validate_name;
-use super::{commented, mission, shape, spans};
+use super::{commented, layers, mission, shape, spans};
 
 /// The paper's forest-fire mission (Section V), `scenarios/forest_fire.toml`, built in.
 pub const FOREST_FIRE_TOML: &str = include_str!("../../../../scenarios/forest_fire.toml");
@@ -28,10 +28,14 @@ impl Scenario {
     }
 
     /// Parses and validates a scenario. `origin` names the text in error messages (the file
-    /// name).
+    /// name; a relative `base` is found beside it). A text with a top-level `base` is a delta
+    /// over that base ([`super::layers`]).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
         if text.len() as u64 > MAX_FILE_BYTES {
             return Err(too_large(origin, text.len() as u64));
+        }
+        if layers::has_base(text) {
+            return Self::from_layers(text, origin);
         }
         let mut scenario: Scenario = match toml::from_str(text) {
             Ok(s) => s,
@@ -52,36 +56,48 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// A delta over its chain of bases: merged on the TOML level, then parsed and validated.
+    /// An error of the merged scenario is located in the first file of the chain (this one
+    /// first) that writes the field.
+    fn from_layers(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+        let resolved = layers::resolve(text, origin)?;
+        let locate = |e: ScenarioError| {
+            if e.field.is_empty() || layers::writes(&resolved.own, &e.field) {
+                return locate_semantic_error(&resolved.own, origin, e);
+            }
+            for b in &resolved.bases {
+                if layers::writes(&b.text, &e.field) {
+                    return locate_semantic_error(&b.text, &b.origin, e);
+                }
+            }
+            locate_semantic_error(&resolved.own, origin, e)
+        };
+        let mut scenario: Scenario = toml::from_str(&resolved.merged).map_err(|e| {
+            locate_toml_error(
+                &resolved.merged,
+                &format!("{origin} (merged with its base)"),
+                &e,
+            )
+        })?;
+        if scenario.name.is_empty() {
+            scenario.name = default_name(origin);
+        }
+        mission::resolve_scenario_file(&mut scenario, origin).map_err(locate)?;
+        scenario.validate().map_err(locate)?;
+        Ok(scenario)
+    }
+
+    /// The scenario `path` resolved over its bases, as TOML (what `supertwist scenario
+    /// --resolve` prints): every field written out, no `base`.
+    pub fn resolve_file(path: &Path) -> Result<String, ScenarioError> {
+        Ok(Self::from_file(path)?.to_toml_string())
+    }
+
     /// Reads, parses and validates a scenario file. The size limit [`MAX_FILE_BYTES`] is checked
     /// before the file is read whole, and the text must be UTF-8.
     pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
-        use std::io::Read;
         let origin = path.display().to_string();
-        let file = std::fs::File::open(path)
-            .map_err(|e| ScenarioError::document(&origin, format!("cannot open: {e}")))?;
-        let mut bytes = Vec::new();
-        file.take(MAX_FILE_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(|e| ScenarioError::document(&origin, format!("cannot read: {e}")))?;
-        if bytes.len() as u64 > MAX_FILE_BYTES {
-            return Err(too_large(&origin, bytes.len() as u64));
-        }
-        let text = match String::from_utf8(bytes) {
-            Ok(t) => t,
-            Err(e) => {
-                let at = e.utf8_error().valid_up_to();
-                let bytes = e.as_bytes();
-                let valid = std::str::from_utf8(&bytes[..at]).unwrap_or_default();
-                let (line, column) = spans::line_col(valid, at);
-                return Err(ScenarioError {
-                    line,
-                    column,
-                    got: Some(format!("byte 0x{:02x}", bytes[at])),
-                    expected: Some("UTF-8 text".into()),
-                    ..ScenarioError::document(&origin, "the file is not valid UTF-8")
-                });
-            }
-        };
+        let text = read_text(path, &origin)?;
         Self::from_toml_str(&text, &origin)
     }
 
@@ -95,6 +111,37 @@ impl Scenario {
     pub fn to_toml_string(&self) -> String {
         // Every field serialises (plain numbers, strings, arrays, tables).
         toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise: {e}\n"))
+    }
+}
+
+/// Reads a scenario file as text: the size limit [`MAX_FILE_BYTES`] is checked before the file
+/// is read whole, and the text must be UTF-8.
+pub(super) fn read_text(path: &Path, origin: &str) -> Result<String, ScenarioError> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)
+        .map_err(|e| ScenarioError::document(origin, format!("cannot open: {e}")))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| ScenarioError::document(origin, format!("cannot read: {e}")))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_large(origin, bytes.len() as u64));
+    }
+    match String::from_utf8(bytes) {
+        Ok(t) => Ok(t),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let bytes = e.as_bytes();
+            let valid = std::str::from_utf8(&bytes[..at]).unwrap_or_default();
+            let (line, column) = spans::line_col(valid, at);
+            Err(ScenarioError {
+                line,
+                column,
+                got: Some(format!("byte 0x{:02x}", bytes[at])),
+                expected: Some("UTF-8 text".into()),
+                ..ScenarioError::document(origin, "the file is not valid UTF-8")
+            })
+        }
     }
 }
 
@@ -124,7 +171,7 @@ fn default_name(origin: &str) -> String {
 
 /// Builds the error message for a toml (syntax or serde) error: its span, and the path of the
 /// key under that span.
-fn locate_toml_error(text: &str, origin: &str, e: &toml::de::Error) -> ScenarioError {
+pub(super) fn locate_toml_error(text: &str, origin: &str, e: &toml::de::Error) -> ScenarioError {
     let (doc, _) = DeTable::parse_recoverable(text);
     let mut message = e.message().trim().replace('\n', "; ");
     let Some(span) = e.span() else {
