@@ -4,8 +4,7 @@
 //!
 //! Exit codes: 0 success; 1 an error (bad scenario, I/O); 2 a usage error (clap); 3 the run's
 //! outputs were written but the flight did not complete (crashed, diverged, flyaway, ...);
-//! 4 `check-gains`: a gain condition fails; 5 the run reached its end but its mission is not
-//! complete.
+//! 5 the run reached its end but its mission is not complete.
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -34,8 +33,7 @@ const EXIT_MISSION_INCOMPLETE: u8 = 5;
                   its log, summary, Figures 1-7 and an HTML report; give it a scenario file to \
                   fly your own (`supertwist scenario --print-default` shows every field).\n\n\
                   Exit codes: 0 success, 1 error, 2 usage error, 3 the flight did not complete, \
-                  4 check-gains: a gain condition fails, 5 the run reached its end but the \
-                  mission is not complete."
+                  5 the run reached its end but the mission is not complete."
 )]
 struct Cli {
     #[command(subcommand)]
