@@ -46,8 +46,7 @@ enum Command {
     /// figures and report.
     #[command(
         long_about = "Run a scenario and write, into the output directory:\n  \
-        log.csv        one row every 10 ms (100 Hz; --log-every N for every N steps, \
-        --log-full for every step)\n  \
+        log.csv        one row per plant step (or every N steps with --log-every N)\n  \
         log.ulg        the same rows in PX4 ULog (Flight Review, PlotJuggler, pyulog), the \
         gains as parameters, mode changes and refusals as logged strings\n  \
         summary.json   status, steps, wall time, force limit, metrics, switches, events\n  \
@@ -219,8 +218,7 @@ struct RunCmd {
     #[arg(long, short, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Write one log.csv row every N plant steps (the last instant is always written).
-    /// Default: 100 Hz, N = 0.01 s / dt (10 at the default 1 ms step). The figures and
-    /// metrics do not depend on it.
+    /// Default: every step. The figures and metrics do not depend on it.
     #[arg(long, value_name = "N", conflicts_with = "log_full",
           value_parser = clap::value_parser!(u64).range(1..))]
     log_every: Option<u64>,
@@ -457,7 +455,9 @@ fn cmd_run(c: RunCmd) -> Result<ExitCode> {
     let log_every = match (c.log_full, c.log_every) {
         (true, _) => 1,
         (false, Some(n)) => usize::try_from(n).context("--log-every is too large")?,
-        (false, None) => run::default_log_every(loaded.scenario.sim.dt_s),
+        // Every step by default: the ULog is fed the same rows and needs them for PX4's
+        // 250 Hz topics (`run::default_log_every` gives the 100 Hz rate for --log-every).
+        (false, None) => 1,
     };
     let outcome = run::run(
         &loaded,

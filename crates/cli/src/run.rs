@@ -4,7 +4,7 @@
 //!
 //! | file | content |
 //! |---|---|
-//! | `log.csv` | one row every 10 ms ([`DEFAULT_LOG_RATE_HZ`]; every N plant steps with `--log-every N`, every step with `--log-full`; always ending with the last instant), columns of `LogRow::CSV_HEADER` |
+//! | `log.csv` | one row per plant step (or every N with `--log-every N`, always ending with the last instant), columns of `LogRow::CSV_HEADER` |
 //! | `log.ulg` | the same flight as PX4 ULog topics at PX4's default logging rates ([`crate::ulog::UlogSink`]), the controller's parameters ([`crate::link::params`]) as its parameters, mode changes, refusals and mission events as logged strings; opens in Flight Review, PlotJuggler, pyulog |
 //! | `summary.json` | status, steps, times, the force limit, metrics, switches, events |
 //! | `fig1_aerial_xy.{svg,png}` … `fig7_rotor_forces.{svg,png}` | the paper's Figures 1–7 ([`crate::figures`]) |
@@ -82,7 +82,8 @@ pub fn apply_mission_file(loaded: &mut LoadedScenario, path: &Path) -> Result<()
     Ok(())
 }
 
-/// Rate of `log.csv` unless `--log-every` or `--log-full` says otherwise, Hz: 100 Hz resolves
+/// A rate for `log.csv` that keeps a run small, Hz (not the default: the ULog is fed the same
+/// rows and needs every step for PX4's 250 Hz topics): 100 Hz resolves
 /// the attitude loop (time constant 67 ms) and keeps the 80 s mission's log near 5 MB (54 MB
 /// at every 1 ms step). The figures come from the in-memory copy ([`crate::tee`]), not from
 /// this log.
