@@ -1,5 +1,5 @@
-//! `supertwist run` on a short scenario writes the log (exact header, one row per plant step),
-//! the ULog log (magic, version), the summary with its required keys, the 14 figure files, the
+//! `supertwist run` on a short scenario writes the log (exact header, one row per plant
+//! step), the ULog log (magic, version), the summary with its required keys, the 14 figure files, the
 //! report referencing every figure and both logs, and the scenario as run; it leaves no temp
 //! file behind.
 
@@ -26,6 +26,7 @@ fn a_short_run_writes_every_output() {
         "switches",
         "events",
         "log_rows",
+        "outcome",
     ] {
         assert!(s.get(key).is_some(), "summary lacks `{key}`: {s}");
     }
