@@ -29,6 +29,7 @@ pub mod mission;
 pub mod mixer;
 pub mod mode;
 pub mod modes;
+pub mod nav;
 pub mod params;
 pub mod setpoint;
 pub mod sta;
