@@ -132,7 +132,13 @@ impl SensorSuite {
     /// sensor models need not know the scenario.)
     pub fn for_scenario(scenario: &Scenario) -> Self {
         let dt = scenario.sim.dt_s * scenario.sim.controller_every.max(1) as f64;
-        Self::new(&scenario.sensors, scenario.sim.seed, dt)
+        Self::with_estimator(
+            &scenario.sensors,
+            scenario.estimator.kind,
+            scenario.vehicle.gravity,
+            scenario.sim.seed,
+            dt,
+        )
     }
 }
 

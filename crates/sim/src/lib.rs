@@ -16,7 +16,9 @@
 pub mod campaign;
 pub mod engine;
 pub mod frames;
+pub mod imu;
 pub mod log;
+pub mod magnetometer;
 pub mod metrics;
 pub mod mission_file;
 pub mod pilot;

@@ -28,7 +28,21 @@
 //! - **IMU / attitude estimator** ([`ImuSection`](crate::scenario::ImuSection)): Euler angles (noise + constant bias) and
 //!   Euler-angle rates (noise), at every controller update.
 //!
-//! All noise is white, zero-mean Gaussian with the given standard deviation, drawn independently
+//! - **GPS correlated error**: `correlated_noise_m` adds a first-order Gauss–Markov error to
+//!   each horizontal coordinate, advanced at every fix (stream 5).
+//!
+//! # The `ekf` estimator
+//! With `[estimator] kind = "ekf"` ([`SensorSuite::with_estimator`]) the controller sees only
+//! the navigation filter ([`supertwist_control::nav::Ekf`]). At every call the IMU
+//! ([`crate::imu`], stream 6) gives the sample of the motion since the previous call and the
+//! filter predicts; a fix delivered at the call is fused with its age (call time − measurement
+//! time), and the velocity that comes with it (3-D, `velocity_noise_mps` on each component); a
+//! barometer sample taken at the call is fused as the height; a magnetometer sample
+//! ([`crate::magnetometer`], stream 7) as the body field. The filter aligns at the first call
+//! with a valid fix. The estimate's flags are the filter's health; the running errors of the
+//! estimate against the truth are [`SensorSuite::estimate_errors`].
+//!
+//! Apart from the correlated error, all noise is white, zero-mean Gaussian with the given standard deviation, drawn independently
 //! per axis and per sample. Every default is a perfect sensor, so an absent `[sensors]` section
 //! is [`TrueState`] exactly (the suite then copies the truth without drawing).
 //!
@@ -41,12 +55,15 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Exp1, StandardNormal};
+use supertwist_control::nav::{Ekf, EkfConfig};
 use supertwist_control::{Estimate, Vec3};
 use supertwist_model::State;
 
+use crate::imu::{rotation_of, ImuModel};
+use crate::magnetometer::MagModel;
 use crate::scenario::sensors::{
-    GpsSection, SensorsSection, MAX_DROPOUT_RATE_PER_S, MAX_GPS_LATENCY_S, MAX_SENSOR_RATE_HZ,
-    MIN_DROPOUT_DURATION_S,
+    EstimatorKind, GpsSection, SensorsSection, MAX_DROPOUT_RATE_PER_S, MAX_GPS_LATENCY_S,
+    MAX_SENSOR_RATE_HZ, MIN_DROPOUT_DURATION_S,
 };
 
 /// Turns the true state into the controller's [`Estimate`].
@@ -80,7 +97,7 @@ impl SensorModel for TrueState {
 }
 
 /// Tolerance on comparisons of times, s (far below any step).
-const T_EPS: f64 = 1e-9;
+pub(crate) const T_EPS: f64 = 1e-9;
 
 /// One GPS fix waiting for its delivery.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -91,8 +108,8 @@ struct Fix {
     due_s: f64,
     /// Measured x, y, m.
     pos: [f64; 2],
-    /// Measured vx, vy, m/s.
-    vel: [f64; 2],
+    /// Measured vx, vy, vz, m/s (vz only for the navigation filter).
+    vel: [f64; 3],
 }
 
 /// Fixed-capacity FIFO of pending fixes (allocated once).
@@ -142,7 +159,7 @@ fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
 }
 
 #[inline]
-fn gauss(rng: &mut ChaCha8Rng, sigma: f64) -> f64 {
+pub(crate) fn gauss(rng: &mut ChaCha8Rng, sigma: f64) -> f64 {
     if sigma > 0.0 {
         let n: f64 = StandardNormal.sample(rng);
         sigma * n
@@ -183,6 +200,66 @@ pub struct SensorSuite {
     baro_rng: ChaCha8Rng,
     // IMU.
     imu_rng: ChaCha8Rng,
+    /// Gauss–Markov GPS position error (x, y), m, and the time of its last update, s.
+    gps_gm: ([f64; 2], f64),
+    gps_gm_rng: ChaCha8Rng,
+    /// A fix was delivered at the latest call.
+    gps_delivered: bool,
+    /// A barometer sample was taken at the latest call.
+    baro_sampled: bool,
+    /// The navigation filter and its own sensors, with `[estimator] kind = "ekf"`.
+    nav: Option<Box<Nav>>,
+}
+
+/// The `ekf` estimator: the filter, the IMU and magnetometer that feed it, and the running
+/// estimate-against-truth errors.
+#[derive(Clone, Debug)]
+struct Nav {
+    ekf: Ekf,
+    imu: ImuModel,
+    mag: MagModel,
+    errors: EstimateErrors,
+}
+
+/// Running sums of the estimate's errors against the truth, over the controller updates at
+/// which the filter was aligned (with `[estimator] kind = "ekf"`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EstimateErrors {
+    /// Updates counted.
+    pub samples: u64,
+    /// Σ |p̂ − p|², m².
+    pub position_sq: f64,
+    /// Σ |v̂ − v|², m²/s².
+    pub velocity_sq: f64,
+    /// Σ θ², rad², θ the angle of the rotation from the true attitude to the estimated one.
+    pub attitude_sq: f64,
+    /// Largest attitude error, rad.
+    pub attitude_max: f64,
+}
+
+impl EstimateErrors {
+    fn rms(sum: f64, n: u64) -> f64 {
+        if n == 0 {
+            0.0
+        } else {
+            (sum / n as f64).sqrt()
+        }
+    }
+
+    /// RMS of the position error, m.
+    pub fn position_rms_m(&self) -> f64 {
+        Self::rms(self.position_sq, self.samples)
+    }
+
+    /// RMS of the velocity error, m/s.
+    pub fn velocity_rms_mps(&self) -> f64 {
+        Self::rms(self.velocity_sq, self.samples)
+    }
+
+    /// RMS of the attitude error angle, rad.
+    pub fn attitude_rms_rad(&self) -> f64 {
+        Self::rms(self.attitude_sq, self.samples)
+    }
 }
 
 impl SensorSuite {
@@ -242,8 +319,60 @@ impl SensorSuite {
             baro_held: (0.0, 0.0),
             baro_rng: rng(seed, 3),
             imu_rng: rng(seed, 4),
+            gps_gm: ([0.0; 2], f64::NAN),
+            gps_gm_rng: rng(seed, 5),
+            gps_delivered: false,
+            baro_sampled: false,
+            nav: None,
             cfg,
         }
+    }
+
+    /// As [`SensorSuite::new`], with the estimator `kind`: with [`EstimatorKind::Ekf`] the
+    /// controller gets the navigation filter's output, fed by the IMU ([`ImuModel`], stream 6)
+    /// at every call, the magnetometer ([`MagModel`], stream 7), and the GPS and barometer of
+    /// the section. `gravity` (m/s²) is the plant's. The filter's measurement noises are the
+    /// section's (with floors: GPS 0.05 m and 0.05 m/s, barometer 0.05 m, magnetometer 0.05 µT; the Earth field is the section's),
+    /// the rest of its tuning [`EkfConfig::default`].
+    pub fn with_estimator(
+        section: &SensorsSection,
+        kind: EstimatorKind,
+        gravity: f64,
+        seed: u64,
+        controller_dt_s: f64,
+    ) -> Self {
+        let mut s = Self::new(section, seed, controller_dt_s);
+        if kind == EstimatorKind::Ekf {
+            let c = &s.cfg;
+            let mag = MagModel::new(&c.mag, rng(seed, 7));
+            let ekf = Ekf::new(EkfConfig {
+                gravity_mps2: gravity,
+                gps_position_noise_m: c.gps.noise_m.hypot(c.gps.correlated_noise_m).max(0.05),
+                gps_velocity_noise_mps: c.gps.velocity_noise_mps.max(0.05),
+                baro_noise_m: c.baro.noise_m.max(0.05),
+                mag_noise_ut: c.mag.noise_ut.max(0.05),
+                earth_field_ut: Vec3::from(c.mag.field_ut),
+                ..EkfConfig::default()
+            });
+            s.nav = Some(Box::new(Nav {
+                ekf,
+                imu: ImuModel::new(&c.imu, gravity, rng(seed, 6)),
+                mag,
+                errors: EstimateErrors::default(),
+            }));
+            s.perfect = false;
+        }
+        s
+    }
+
+    /// The navigation filter, with `[estimator] kind = "ekf"`.
+    pub fn ekf(&self) -> Option<&Ekf> {
+        self.nav.as_ref().map(|n| &n.ekf)
+    }
+
+    /// The estimate's errors against the truth so far, with `[estimator] kind = "ekf"`.
+    pub fn estimate_errors(&self) -> Option<EstimateErrors> {
+        self.nav.as_ref().map(|n| n.errors)
     }
 
     /// The section in use (after clamping).
@@ -282,10 +411,33 @@ impl SensorSuite {
         scheduled || random
     }
 
+    /// Advances the Gauss–Markov position error to `t` (s): e ← a e + √(1 − a²) σ n with
+    /// a = exp(−Δt/τ), drawn from its stationary law at the first fix. Draws nothing when off.
+    fn gauss_markov(&mut self, t: f64) -> [f64; 2] {
+        let g = &self.cfg.gps;
+        let sigma = g.correlated_noise_m;
+        if sigma <= 0.0 {
+            return [0.0; 2];
+        }
+        let (mut e, last) = self.gps_gm;
+        let r = &mut self.gps_gm_rng;
+        if last.is_nan() {
+            e = [gauss(r, sigma), gauss(r, sigma)];
+        } else {
+            let a = (-(t - last).max(0.0) / g.correlation_time_s).exp();
+            let s = sigma * (1.0 - a * a).sqrt();
+            e = [a * e[0] + gauss(r, s), a * e[1] + gauss(r, s)];
+        }
+        self.gps_gm = (e, t);
+        e
+    }
+
     fn measure_fix(&mut self, t: f64, truth: &State) -> Fix {
+        let gm = self.gauss_markov(t);
+        let ekf = self.nav.is_some();
         let g = &self.cfg.gps;
         let sp = g.noise_m;
-        let sv = if g.velocity_from_fix {
+        let sv = if g.velocity_from_fix || ekf {
             g.velocity_noise_mps
         } else {
             0.0
@@ -294,12 +446,17 @@ impl SensorSuite {
             meas_s: t,
             due_s: t + g.latency_s,
             pos: [
-                truth.position.x + gauss(&mut self.gps_noise, sp),
-                truth.position.y + gauss(&mut self.gps_noise, sp),
+                truth.position.x + gm[0] + gauss(&mut self.gps_noise, sp),
+                truth.position.y + gm[1] + gauss(&mut self.gps_noise, sp),
             ],
             vel: [
                 truth.velocity.x + gauss(&mut self.gps_noise, sv),
                 truth.velocity.y + gauss(&mut self.gps_noise, sv),
+                if ekf {
+                    truth.velocity.z + gauss(&mut self.gps_noise, sv)
+                } else {
+                    truth.velocity.z
+                },
             ],
         }
     }
@@ -334,16 +491,20 @@ impl SensorSuite {
         }
         // Fixes measured before a window are still delivered and held, but only one measured
         // after the window's last instant makes the fix valid again.
+        self.gps_delivered = false;
         while self.gps_queue.front().is_some_and(|f| f.due_s <= t + T_EPS) {
             if let Some(f) = self.gps_queue.pop() {
                 self.gps_fresh |= f.meas_s > self.gps_last_dropout;
                 self.gps_held = f;
+                self.gps_delivered = true;
             }
         }
     }
 
     fn update_baro(&mut self, t: f64, truth: &State) {
+        self.baro_sampled = false;
         if !self.started || self.baro_next <= t + T_EPS {
+            self.baro_sampled = true;
             let b = &self.cfg.baro;
             self.baro_held = (
                 truth.position.z + b.bias_m + gauss(&mut self.baro_rng, b.noise_m),
@@ -359,6 +520,62 @@ impl SensorSuite {
     }
 }
 
+impl SensorSuite {
+    /// The `ekf` estimator's call: IMU prediction, then the measurements that are new at this
+    /// call (the fix delivered, the barometer and magnetometer samples), then the filter's
+    /// estimate. Until the filter is aligned (on the first call with a valid fix) the estimate
+    /// keeps its previous values with both flags false.
+    fn navigate(&mut self, t_s: f64, truth: &State, out: &mut Estimate) {
+        let Some(nav) = self.nav.as_deref_mut() else {
+            return;
+        };
+        let imu = nav.imu.sample(t_s, truth);
+        let mag = nav.mag.sample(t_s, truth);
+        let fix = self.gps_held;
+        let fresh = self.gps_fresh && !self.gps_in_dropout;
+        if !nav.ekf.health().aligned {
+            if fresh {
+                let accel = nav.imu.at_rest(truth);
+                let mag = mag.unwrap_or_else(|| nav.mag.measure(truth));
+                let p = Vec3::new(fix.pos[0], fix.pos[1], self.baro_held.0);
+                nav.ekf.align(&accel, &mag, &p);
+            } else {
+                out.position_valid = false;
+                out.altitude_valid = false;
+                return;
+            }
+        } else {
+            if let Some(sample) = imu {
+                nav.ekf.predict(&sample);
+            }
+            if self.gps_delivered && fix.meas_s > self.gps_last_dropout {
+                let v = Vec3::new(fix.vel[0], fix.vel[1], fix.vel[2]);
+                nav.ekf
+                    .fuse_gps([fix.pos[0], fix.pos[1]], &v, t_s - fix.meas_s);
+            }
+            if self.baro_sampled {
+                nav.ekf.fuse_baro(self.baro_held.0);
+            }
+            if let Some(m) = mag {
+                nav.ekf.fuse_mag(&m);
+            }
+        }
+        *out = nav.ekf.estimate();
+        let e = &mut nav.errors;
+        e.samples += 1;
+        let dp = out.position - Vec3::new(truth.position.x, truth.position.y, truth.position.z);
+        let dv = out.velocity - Vec3::new(truth.velocity.x, truth.velocity.y, truth.velocity.z);
+        e.position_sq += dp.norm_squared();
+        e.velocity_sq += dv.norm_squared();
+        let q = nav.ekf.attitude().to_rotation_matrix();
+        let r = rotation_of(truth);
+        let angle =
+            nalgebra::Rotation3::from_matrix_unchecked(r.transpose() * q.into_inner()).angle();
+        e.attitude_sq += angle * angle;
+        e.attitude_max = e.attitude_max.max(angle);
+    }
+}
+
 impl SensorModel for SensorSuite {
     fn estimate(&mut self, t_s: f64, truth: &State, out: &mut Estimate) {
         if self.perfect {
@@ -368,8 +585,12 @@ impl SensorModel for SensorSuite {
         self.update_gps(t_s, truth);
         self.update_baro(t_s, truth);
         self.started = true;
+        if self.nav.is_some() {
+            self.navigate(t_s, truth, out);
+            return;
+        }
         let vel = if self.cfg.gps.velocity_from_fix {
-            self.gps_held.vel
+            [self.gps_held.vel[0], self.gps_held.vel[1]]
         } else {
             let s = self.cfg.gps.velocity_noise_mps;
             [

@@ -30,8 +30,11 @@
 //!   buffer). Position and velocity are each gated as a whole: if any component's normalised
 //!   innovation exceeds [`EkfConfig::gate_sigma`], none of them is fused.
 //! - **Barometer** ([`Ekf::fuse_baro`]): the height z.
-//! - **Magnetometer** ([`Ekf::fuse_mag`]): the heading only (the body field is levelled with
-//!   the filter's roll and pitch, so that a magnetic disturbance cannot tilt the attitude).
+//! - **Magnetometer** ([`Ekf::fuse_mag`]): the body field as a 3-axis vector against Rᵀ B, B
+//!   the known Earth field (EKF2's 3-D magnetometer fusion without its field and bias states).
+//!   A heading-only fusion was tried first: with the field inclined 66°, the tilt error leaks
+//!   into the levelled heading 2.2 times over, and a heading row that ignores it drove a 1° roll
+//!   error on the forest-fire mission.
 //!
 //! A GPS position that fails the gate for longer than [`EkfConfig::gps_reset_after_s`] is a
 //! gross jump (or a filter gone astray): position and velocity are reset to the GPS.
@@ -94,11 +97,12 @@ pub struct EkfConfig {
     pub gps_velocity_noise_mps: Real,
     /// Barometer height noise (standard deviation), m. Default 0.2.
     pub baro_noise_m: Real,
-    /// Magnetic heading noise (standard deviation), rad. Default 0.03 (about 1.7°).
-    pub heading_noise_rad: Real,
-    /// Direction of the horizontal magnetic field in the world frame, rad, ENU (counter-clockwise
-    /// from east): π/2 − the declination. Default π/2 (magnetic north = true north).
-    pub field_heading_rad: Real,
+    /// Magnetometer noise on each axis (standard deviation), µT. Default 0.5.
+    pub mag_noise_ut: Real,
+    /// Earth's magnetic field in the world frame (ENU), µT. Default (0, 20, −45): a
+    /// mid-latitude field of 49 µT, inclination 66°, no declination (a documented choice; set
+    /// it from a world magnetic model for the flight's location).
+    pub earth_field_ut: Vec3,
     /// Innovation gate, standard deviations of the innovation. Default 5 (EKF2's GPS gate).
     pub gate_sigma: Real,
     /// A GPS position rejected by the gate for longer than this resets position and velocity
@@ -115,7 +119,7 @@ pub struct EkfConfig {
     /// 1 kHz IMU.
     pub covariance_every: u32,
     /// Initial standard deviations at alignment: position m, velocity m/s, attitude rad, gyro
-    /// bias rad/s, accelerometer bias m/s². Default [0.5, 0.1, 0.05, 0.005, 0.1].
+    /// bias rad/s, accelerometer bias m/s². Default [0.5, 0.1, 0.01, 0.005, 0.05].
     pub initial_sigma: [Real; 5],
 }
 
@@ -130,15 +134,15 @@ impl Default for EkfConfig {
             gps_position_noise_m: 0.5,
             gps_velocity_noise_mps: 0.1,
             baro_noise_m: 0.2,
-            heading_noise_rad: 0.03,
-            field_heading_rad: crate::math::PI / 2.0,
+            mag_noise_ut: 0.5,
+            earth_field_ut: Vec3::new(0.0, 20.0, -45.0),
             gate_sigma: 5.0,
             gps_reset_after_s: 1.0,
             position_timeout_s: 0.5,
             height_timeout_s: 0.5,
             heading_timeout_s: 1.0,
             covariance_every: 4,
-            initial_sigma: [0.5, 0.1, 0.05, 0.005, 0.1],
+            initial_sigma: [0.5, 0.1, 0.01, 0.005, 0.05],
         }
     }
 }
@@ -163,7 +167,7 @@ pub struct Health {
     pub position_valid: bool,
     /// A barometer height was fused within [`EkfConfig::height_timeout_s`].
     pub height_valid: bool,
-    /// A heading was fused within [`EkfConfig::heading_timeout_s`].
+    /// A magnetometer sample was fused within [`EkfConfig::heading_timeout_s`].
     pub heading_valid: bool,
 }
 
@@ -274,7 +278,8 @@ impl Ekf {
         let y1 = cr * mag.y - sr * mag.z;
         let z1 = sr * mag.y + cr * mag.z;
         let x2 = cp * mag.x + sp * z1;
-        wrap_pi(self.cfg.field_heading_rad - atan2(y1, x2))
+        let b = &self.cfg.earth_field_ut;
+        wrap_pi(atan2(b.y, b.x) - atan2(y1, x2))
     }
 
     /// One IMU sample: the nominal-state prediction, and the covariance prediction every
@@ -282,10 +287,10 @@ impl Ekf {
     /// are ignored.
     pub fn predict(&mut self, imu: &ImuSample) {
         let dt = imu.dt;
-        if !(dt.is_finite() && dt > 0.0)
-            || !crate::math::vec_finite(&imu.specific_force)
-            || !crate::math::vec_finite(&imu.angular_rate)
-        {
+        let usable = crate::math::valid_dt(dt)
+            && crate::math::vec_finite(&imu.specific_force)
+            && crate::math::vec_finite(&imu.angular_rate);
+        if !usable {
             return;
         }
         let f = imu.specific_force - self.ba;
@@ -342,7 +347,8 @@ impl Ekf {
                 self.cov[(i, j)] = m;
                 self.cov[(j, i)] = m;
             }
-            if !(self.cov[(i, i)] >= P_MIN) {
+            // Also replaces a NaN.
+            if self.cov[(i, i)].is_nan() || self.cov[(i, i)] < P_MIN {
                 self.cov[(i, i)] = P_MIN;
             }
         }
@@ -484,32 +490,41 @@ impl Ekf {
         true
     }
 
-    /// Fuses the heading of the magnetometer's body field `mag` (any unit, hard iron removed).
-    /// Returns whether it passed the gate.
+    /// Fuses the magnetometer's body field `mag` (µT, hard iron removed) as a 3-axis vector
+    /// against Rᵀ B ([`EkfConfig::earth_field_ut`]); gated as a whole. Returns whether it was
+    /// fused.
     pub fn fuse_mag(&mut self, mag: &Vec3) -> bool {
         if !self.aligned || !crate::math::vec_finite(mag) {
             return false;
         }
-        let (roll, pitch, yaw) = self.q.euler_angles();
-        let nu = wrap_pi(self.heading_of(mag, roll, pitch) - yaw);
-        // ψ = atan2(R₁₀, R₀₀); its derivative along a world-frame rotation δθ.
-        let rm = self.q.to_rotation_matrix().into_inner();
-        let (r00, r10, r20) = (rm[(0, 0)], rm[(1, 0)], rm[(2, 0)]);
-        let d = r00 * r00 + r10 * r10;
-        if !(d > 1e-6) {
-            return false;
+        let b = self.cfg.earth_field_ut;
+        let r = self.cfg.mag_noise_ut * self.cfg.mag_noise_ut;
+        let g2 = self.cfg.gate_sigma * self.cfg.gate_sigma;
+        // Rows: h = Rᵀ B, and along a world-frame rotation δθ, Rᵀ Exp(−δθ) B ≈ h + Rᵀ [B]ₓ δθ.
+        let rows = |q: &UnitQuaternion<Real>| {
+            let rt = q.to_rotation_matrix().into_inner().transpose();
+            (rt * b, rt * skew(&b))
+        };
+        let (h0, jac) = rows(&self.q);
+        for i in 0..3 {
+            let mut h = Vec15::zeros();
+            for j in 0..3 {
+                h[ITH + j] = jac[(i, j)];
+            }
+            let nu = mag[i] - h0[i];
+            if nu * nu / (h.dot(&(self.cov * h)) + r) > g2 {
+                return false;
+            }
         }
-        let mut h = Vec15::zeros();
-        h[ITH] = -r00 * r20 / d;
-        h[ITH + 1] = -r10 * r20 / d;
-        h[ITH + 2] = 1.0;
-        let r = self.cfg.heading_noise_rad * self.cfg.heading_noise_rad;
-        let s = h.dot(&(self.cov * h)) + r;
-        if nu * nu / s > self.cfg.gate_sigma * self.cfg.gate_sigma {
-            return false;
+        for i in 0..3 {
+            let (h0, jac) = rows(&self.q);
+            let mut h = Vec15::zeros();
+            for j in 0..3 {
+                h[ITH + j] = jac[(i, j)];
+            }
+            let dx = self.scalar_update(&h, mag[i] - h0[i], r);
+            self.inject(&dx);
         }
-        let dx = self.scalar_update(&h, nu, r);
-        self.inject(&dx);
         self.last_heading_s = self.time_s;
         true
     }

@@ -67,4 +67,7 @@ pub use limits::{
 pub use mission::item_spec;
 pub use parse::{FOREST_FIRE_ORIGIN, FOREST_FIRE_TOML};
 pub use schema::{ItemKindName, MissionItemSpec, MissionSection, Scenario, SimSection, YawName};
-pub use sensors::{BaroSection, GpsSection, ImuSection, SensorsSection};
+pub use sensors::{
+    BaroSection, EstimatorKind, EstimatorSection, GpsSection, ImuSection, MagSection,
+    SensorsSection,
+};

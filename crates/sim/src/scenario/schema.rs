@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use supertwist_control::ControllerConfig;
 use supertwist_model::{Dynamics, Integrator, Params, WindComponent};
 
-use super::sensors::SensorsSection;
+use super::sensors::{EstimatorSection, SensorsSection};
 use crate::campaign::spec::CampaignSection;
 use crate::pilot::StickKeyframe;
 use crate::schedule::{ModeName, ModeRequest};
@@ -38,6 +38,9 @@ pub struct Scenario {
     pub wind: Vec<WindComponent>,
     /// Sensor models of the controller's estimate. Default: perfect sensors.
     pub sensors: SensorsSection,
+    /// `[estimator]`: the sensors' outputs as they are, or the navigation filter. Default
+    /// `truth`.
+    pub estimator: EstimatorSection,
     /// Monte-Carlo campaign distributions (`supertwist campaign`). Default: nothing varies.
     pub campaign: CampaignSection,
 }
@@ -55,6 +58,7 @@ impl Default for Scenario {
             pilot: Vec::new(),
             wind: Vec::new(),
             sensors: SensorsSection::default(),
+            estimator: EstimatorSection::default(),
             campaign: CampaignSection::default(),
         }
     }
