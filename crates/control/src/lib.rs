@@ -30,6 +30,7 @@ pub mod mixer;
 pub mod mode;
 pub mod modes;
 pub mod motor_lead;
+pub mod nav;
 pub mod params;
 pub mod setpoint;
 pub mod sta;
