@@ -387,11 +387,15 @@ pub fn metric_description(name: &str) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use supertwist_sim::campaign::N_METRICS;
+    use supertwist_sim::campaign::{METRICS, N_METRICS};
 
     fn rec(i: u64, status: &str, err: f64) -> RunRecord {
         let mut metrics = [None; N_METRICS];
         metrics[0] = Some(err);
+        // A completed run that also completed its mission and landed: a success.
+        let at = |name: &str| METRICS.iter().position(|m| m.0 == name).unwrap();
+        metrics[at("mission_complete")] = Some(1.0);
+        metrics[at("landed")] = Some(1.0);
         RunRecord {
             index: i,
             seed: i,
