@@ -432,12 +432,22 @@ fn cmd_pil(c: PilCmd) -> Result<ExitCode> {
         wall = r.wall_s,
         report = outcome.out_dir.join("report.html").display(),
     );
-    if r.status.is_completed() {
-        println!("{line}");
-        Ok(ExitCode::SUCCESS)
-    } else {
+    // The processor-in-the-loop command reports an unfinished mission but does not fail on it.
+    Ok(finish_flight(&line, r.status.is_completed(), false))
+}
+
+/// Prints a flight's terminal line and gives its exit code: [`EXIT_FLIGHT_FAILED`] when the
+/// flight did not complete, [`EXIT_MISSION_INCOMPLETE`] when `mission_incomplete`, else success.
+fn finish_flight(line: &str, completed: bool, mission_incomplete: bool) -> ExitCode {
+    if !completed {
         eprintln!("supertwist: flight did not complete: {line}");
-        Ok(ExitCode::from(EXIT_FLIGHT_FAILED))
+        ExitCode::from(EXIT_FLIGHT_FAILED)
+    } else if mission_incomplete {
+        eprintln!("supertwist: the mission is not complete: {line}");
+        ExitCode::from(EXIT_MISSION_INCOMPLETE)
+    } else {
+        println!("{line}");
+        ExitCode::SUCCESS
     }
 }
 
@@ -486,16 +496,11 @@ fn cmd_run(c: RunCmd) -> Result<ExitCode> {
         rows = outcome.log_rows,
         report = outcome.out_dir.join("report.html").display(),
     );
-    if !r.status.is_completed() {
-        eprintln!("supertwist: flight did not complete: {line}");
-        Ok(ExitCode::from(EXIT_FLIGHT_FAILED))
-    } else if r.outcome.mission_incomplete() {
-        eprintln!("supertwist: the mission is not complete: {line}");
-        Ok(ExitCode::from(EXIT_MISSION_INCOMPLETE))
-    } else {
-        println!("{line}");
-        Ok(ExitCode::SUCCESS)
-    }
+    Ok(finish_flight(
+        &line,
+        r.status.is_completed(),
+        r.outcome.mission_incomplete(),
+    ))
 }
 
 fn cmd_campaign(c: CampaignCmd) -> Result<ExitCode> {

@@ -63,7 +63,7 @@ use supertwist_pil_proto::{
     config_index as ci, open_body, AckCode, FrameReader, MissionItemWire, Msg, Pushed, Stats,
     StepIn, StepOut, Writer, CONFIG_FLOATS, MAX_BODY, MAX_FRAME, VERSION,
 };
-use supertwist_sim::{LogSink, RunOptions, RunStatus, Scenario, Simulation};
+use supertwist_sim::{LogSink, RunOptions, Scenario, Simulation};
 
 use crate::run::{run_flown_by, Flown, LoadedScenario, RunArgs, RunOutcome};
 
@@ -527,12 +527,12 @@ fn exchange(
     Ok(())
 }
 
-/// The lock-step flight: the loop of `supertwist_sim::run_with_sensors`, with an exchange
-/// after each controller update.
+/// The lock-step flight: the engine's loop ([`supertwist_sim::engine::drive`]), with an
+/// exchange after each controller update.
 fn fly(
     scenario: &Scenario,
     sink: &mut dyn LogSink,
-    mut options: RunOptions,
+    options: RunOptions,
     fw: &mut Device,
     twin: &mut Device,
     elf: &Path,
@@ -550,40 +550,10 @@ fn fly(
     fw.upload(&config, mode, &mission)?;
     twin.upload(&config, mode, &mission)?;
     let start = Instant::now();
-    let progress_every = (sim.steps() / supertwist_sim::engine::PROGRESS_CALLS).max(1);
-    let duration = scenario.duration_s();
-    let (mut switches_sent, mut events_sent) = (0, 0);
-    exchange(&mut sim, fw, twin, &mut m)?;
-    loop {
-        let k = sim.step_index();
-        let last = sim.is_finished();
-        let logged = sim
-            .forward_records(sink, &mut switches_sent, &mut events_sent)
-            .and_then(|()| sink.record(sim.row()));
-        if let Err(e) = logged {
-            sim.stop(RunStatus::IoError {
-                t_s: sim.time(),
-                cause: e.to_string(),
-            });
-            break;
-        }
-        if last {
-            break;
-        }
-        if k % progress_every == 0 {
-            if let Some(p) = options.progress.as_mut() {
-                p(sim.time(), duration);
-            }
-        }
-        sim.step();
-        if sim.controller_updated() {
-            exchange(&mut sim, fw, twin, &mut m)?;
-        }
-    }
+    supertwist_sim::engine::drive(&mut sim, sink, options, |sim| {
+        exchange(sim, fw, twin, &mut m)
+    })?;
     let flight_wall_s = start.elapsed().as_secs_f64();
-    if let Some(p) = options.progress.as_mut() {
-        p(sim.time(), duration);
-    }
     let stats = fw.stats()?;
     let result = sim.finish();
     let pil = pil_json(&stats, &mut m, flight_wall_s, result.steps, elf);

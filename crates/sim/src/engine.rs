@@ -203,7 +203,7 @@ pub fn run_with_sensors(
     scenario: &Scenario,
     sensors: &mut dyn SensorModel,
     sink: &mut dyn LogSink,
-    mut options: RunOptions,
+    options: RunOptions,
 ) -> RunResult {
     let mut sim = match Simulation::with_sensors(scenario, sensors) {
         Ok(s) => s,
@@ -212,49 +212,73 @@ pub fn run_with_sensors(
     if options.stop_when_landed {
         sim.stop_when_landed();
     }
+    let rows_logged = match drive(&mut sim, sink, options, |_| {
+        Ok::<(), std::convert::Infallible>(())
+    }) {
+        Ok(rows) => rows,
+        Err(never) => match never {},
+    };
+    let mut result = sim.finish();
+    result.rows_logged = rows_logged;
+    result
+}
+
+/// The loop of [`run_with_sensors`] on a built simulation: the row of step k goes to `sink`
+/// (every `log_every` steps and at the end) with the records before it, then
+/// [`Simulation::step`] advances to k + 1. `after_update` runs whenever the controller has just
+/// updated (also for the update at construction), before the row is logged; `supertwist pil`
+/// exchanges with its firmware there. An error from it ends the loop and is returned; a sink
+/// error ends the run with [`RunStatus::IoError`]. Returns the rows logged.
+pub fn drive<'a, E>(
+    sim: &mut Simulation<'a>,
+    sink: &mut dyn LogSink,
+    mut options: RunOptions,
+    mut after_update: impl FnMut(&mut Simulation<'a>) -> Result<(), E>,
+) -> Result<u64, E> {
     let log_every = options.log_every.max(1) as u64;
     let progress_every = (sim.steps() / PROGRESS_CALLS).max(1);
-    let duration = scenario.duration_s();
+    let duration = sim.scenario().duration_s();
     let mut rows_logged = 0;
     let (mut switches_sent, mut events_sent) = (0, 0);
+    if sim.controller_updated() {
+        after_update(sim)?;
+    }
     loop {
         let k = sim.step_index();
         let last = sim.is_finished();
-        if let Err(e) = sim.forward_records(sink, &mut switches_sent, &mut events_sent) {
+        let logged = sim
+            .forward_records(sink, &mut switches_sent, &mut events_sent)
+            .and_then(|()| {
+                if k.is_multiple_of(log_every) || last {
+                    sink.record(sim.row())?;
+                    rows_logged += 1;
+                }
+                Ok(())
+            });
+        if let Err(e) = logged {
             sim.stop(RunStatus::IoError {
                 t_s: sim.time(),
                 cause: e.to_string(),
             });
             break;
         }
-        if k % log_every == 0 || last {
-            match sink.record(sim.row()) {
-                Ok(()) => rows_logged += 1,
-                Err(e) => {
-                    sim.stop(RunStatus::IoError {
-                        t_s: sim.time(),
-                        cause: e.to_string(),
-                    });
-                    break;
-                }
-            }
-        }
         if last {
             break;
         }
-        if k % progress_every == 0 {
+        if k.is_multiple_of(progress_every) {
             if let Some(p) = options.progress.as_mut() {
                 p(sim.time(), duration);
             }
         }
         sim.step();
+        if sim.controller_updated() {
+            after_update(sim)?;
+        }
     }
     if let Some(p) = options.progress.as_mut() {
         p(sim.time(), duration);
     }
-    let mut result = sim.finish();
-    result.rows_logged = rows_logged;
-    result
+    Ok(rows_logged)
 }
 
 /// Where a [`Simulation`]'s estimate comes from.
