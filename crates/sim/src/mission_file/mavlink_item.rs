@@ -232,6 +232,21 @@ fn coords_of(frame: u8, command: u16) -> Result<Coords, ItemProblem> {
     }
 }
 
+/// A hold (loiter) time from param1, s: NaN is 0; otherwise within 0..[`MAX_HOLD_S`]. `what`
+/// names it in the error ("a hold time").
+fn hold_of(p1: f64, what: &str) -> Result<f64, ItemProblem> {
+    let hold = if p1.is_nan() { 0.0 } else { p1 };
+    if !(0.0..=MAX_HOLD_S).contains(&hold) {
+        return Err(problem(
+            ProblemKind::InvalidParam(1),
+            "param1",
+            p1,
+            format!("{what} in seconds within 0..{MAX_HOLD_S}"),
+        ));
+    }
+    Ok(hold)
+}
+
 fn yaw_of(p4: f64, default: YawSetting) -> Result<YawSetting, ItemProblem> {
     if p4.is_nan() {
         return Ok(default);
@@ -287,28 +302,10 @@ pub fn item_from_raw(
     }
     let p = raw.params;
     if raw.command == CMD_LOITER_TIME {
-        let hold = if p[0].is_nan() { 0.0 } else { p[0] };
-        if !(0.0..=MAX_HOLD_S).contains(&hold) {
-            return Err(problem(
-                ProblemKind::InvalidParam(1),
-                "param1",
-                p[0],
-                format!("a loiter time in seconds within 0..{MAX_HOLD_S}"),
-            ));
-        }
-        item.hold_s = hold as Real;
+        item.hold_s = hold_of(p[0], "a loiter time")? as Real;
         item.yaw = yaw_of(p[3], YawSetting::FaceTravel)?;
     } else if kind == ItemKind::Waypoint {
-        let hold = if p[0].is_nan() { 0.0 } else { p[0] };
-        if !(0.0..=MAX_HOLD_S).contains(&hold) {
-            return Err(problem(
-                ProblemKind::InvalidParam(1),
-                "param1",
-                p[0],
-                format!("a hold time in seconds within 0..{MAX_HOLD_S}"),
-            ));
-        }
-        item.hold_s = hold as Real;
+        item.hold_s = hold_of(p[0], "a hold time")? as Real;
         let r = if p[1].is_nan() { 0.0 } else { p[1] };
         if !(0.0..=MAX_ACCEPTANCE_RADIUS_M).contains(&r) {
             return Err(problem(
