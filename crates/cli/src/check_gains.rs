@@ -15,7 +15,9 @@
 //! conditions still hold with the channel's gains (found by bisection on the theorem's own
 //! check, which is monotone in δ).
 
-use crate::perturbation::{estimate_delta, ChannelEstimate, Perturbation, CHANNELS};
+use crate::perturbation::{
+    estimate_delta, ChannelEstimate, Percentile, Perturbation, CHANNELS, GROUND_MARGIN_S,
+};
 use anyhow::{bail, Context, Result};
 use std::fmt::Write;
 use std::path::Path;
@@ -47,6 +49,8 @@ pub enum DeltaSource {
         sigma_floor: f64,
         /// Which perturbation was bounded.
         kind: Perturbation,
+        /// Which statistic of the ratio is δ_i.
+        judge: Percentile,
         /// Per channel (boxed: the variant would otherwise dwarf `Given`).
         estimates: Box<[ChannelEstimate; 6]>,
     },
@@ -57,9 +61,9 @@ impl DeltaSource {
     pub fn deltas(&self) -> [f64; 6] {
         match self {
             DeltaSource::Given(d) => *d,
-            DeltaSource::Estimated { estimates, .. } => {
-                core::array::from_fn(|i| estimates[i].delta.unwrap_or(0.0))
-            }
+            DeltaSource::Estimated {
+                estimates, judge, ..
+            } => core::array::from_fn(|i| judge.of(&estimates[i]).unwrap_or(0.0)),
         }
     }
 }
@@ -97,13 +101,15 @@ pub fn read_log(path: &Path) -> Result<Vec<LogRow>> {
     Ok(rows)
 }
 
-/// Estimates δ from `dir/log.csv`, for the controller's `nominal` parameters and `gains`.
+/// Estimates δ from `dir/log.csv`, for the controller's `nominal` parameters and `gains`; δ_i
+/// is the `judge` statistic of the ratio.
 pub fn delta_from_log(
     dir: &Path,
     nominal: &NominalParams,
     gains: &Gains,
     kind: Perturbation,
     sigma_floor: f64,
+    judge: Percentile,
 ) -> Result<DeltaSource> {
     let log = dir.join("log.csv");
     let rows = read_log(&log)?;
@@ -112,6 +118,7 @@ pub fn delta_from_log(
         rows: rows.len(),
         sigma_floor,
         kind,
+        judge,
         estimates: Box::new(estimate_delta(&rows, nominal, gains, kind, sigma_floor)),
     })
 }
@@ -146,6 +153,21 @@ fn delta_max(lambda: f64, met: impl Fn(f64) -> bool) -> Option<f64> {
         }
     }
     Some(lo)
+}
+
+/// What a failed condition means, printed under every table.
+pub const MEANING: &str = "What the verdict means: (32) and (36) are the sufficient conditions of \
+Theorems 1 and 2 for σ_i to reach 0 in finite time, and for the closed loop to stay stable under \
+any mode switching (Theorem 3), when the perturbation obeys |f̄_i| ≤ δ_i |σ_i|^½ (Assumption 1). \
+A channel that fails them is not predicted to be unstable: the theorems then guarantee nothing \
+for it, and the flight itself (tracking errors, chattering) is the evidence. A δ_i estimated from \
+a log bounds everything the STA sees in simulation, including what the theorems' continuous-time \
+model leaves out: the motors' lag, the discrete-time update and sensor noise.";
+
+/// True when conditions (36), and so (32), hold on every channel: exit code 0 of
+/// `check-gains`, else 4.
+pub fn all_met(report: &GainReport) -> bool {
+    gain_conditions::all_met(&report.theorem1) && gain_conditions::all_met(&report.theorem2)
 }
 
 /// The results of one check.
@@ -197,6 +219,16 @@ fn num(x: f64) -> String {
     }
 }
 
+/// A margin, or `n/a` for the α margin when λ ≤ 2δ (the α bound of (32)/(36) is then
+/// undefined: the λ condition already fails).
+fn margin(x: f64) -> String {
+    if x == f64::NEG_INFINITY {
+        "n/a".to_string()
+    } else {
+        num(x)
+    }
+}
+
 fn yes(met: bool) -> &'static str {
     if met {
         "yes"
@@ -230,6 +262,7 @@ pub fn render(
             rows,
             sigma_floor,
             kind,
+            judge,
             ..
         } => {
             let what = match kind {
@@ -241,8 +274,10 @@ pub fn render(
             };
             let _ = writeln!(
                 o,
-                "δ_i estimated from {log} ({rows} rows) as max |f̄_i| / |σ_i|^½, bounding {what}; \
-                 samples with |σ_i| < {} skipped.",
+                "δ_i estimated from {log} ({rows} rows) as the {} of |f̄_i| / |σ_i|^½ \
+                 (--judge), bounding {what}; samples with |σ_i| < {} skipped, and those within \
+                 {GROUND_MARGIN_S} s of a ground contact (touchdown, take-off, on the ground).",
+                judge.name(),
                 num(*sigma_floor)
             );
         }
@@ -254,7 +289,8 @@ pub fn render(
     );
     let _ = writeln!(
         o,
-        "Margins are gain − bound (> 0 when met). δ_max: largest δ the gains tolerate.\n"
+        "Margins are gain − bound (> 0 when met; n/a: the α bound is undefined while \
+         λ ≤ 2δ). δ_max: largest δ the gains tolerate.\n"
     );
     let _ = writeln!(
         o,
@@ -284,42 +320,59 @@ pub fn render(
             num(gains.alpha[i]),
             num(report.delta[i]),
             num(report.rho[i]),
-            num(t1.lambda_margin),
-            num(t1.alpha_margin),
+            margin(t1.lambda_margin),
+            margin(t1.alpha_margin),
             yes(t1.met),
-            num(t2.lambda_margin),
-            num(t2.alpha_margin),
+            margin(t2.lambda_margin),
+            margin(t2.alpha_margin),
             yes(t2.met),
             dm(report.delta_max_32[i]),
             dm(report.delta_max_36[i]),
         );
     }
     if let DeltaSource::Estimated { estimates, .. } = source {
-        let _ = writeln!(o, "\nPer-channel samples of the estimate:");
+        let _ = writeln!(
+            o,
+            "\nThe estimate per channel: the ratio |f̄_i| / |σ_i|^½ over the samples used \
+             (units of δ_i), the time of its maximum and the largest |f̄_i| (m/s² for x, y, z; \
+             rad/s² for φ, θ, ψ); samples skipped below the |σ| floor, near the ground, and \
+             excluded (inactive channel, mode switch, motors off, ends)."
+        );
+        let _ = writeln!(
+            o,
+            "{:<8} {:>10} {:>10} {:>10} {:>9} {:>10} | {:>7} {:>7} {:>7} {:>7}",
+            "channel",
+            "δ p50",
+            "δ p99",
+            "δ max",
+            "t max s",
+            "max |f̄|",
+            "used",
+            "floor",
+            "ground",
+            "excl."
+        );
         for (i, e) in estimates.iter().enumerate() {
-            let at = e
-                .t_at_max_s
-                .map(|t| format!(", max at t = {t:.3} s"))
-                .unwrap_or_default();
-            let none = if e.delta.is_none() {
-                " (no usable sample: δ taken as 0)"
-            } else {
-                ""
-            };
-            let p99 = e
-                .delta_p99
-                .map(|p| format!(", 99th percentile of the ratio {}", num(p)))
-                .unwrap_or_default();
+            let opt = |d: Option<f64>| d.map(num).unwrap_or_else(|| "none".into());
             let _ = writeln!(
                 o,
-                "  {:<8} used {}, skipped {} with |σ| below the floor, {} excluded (inactive \
-                 channel, switch, motors off, ends){at}; max |f̄| = {}{p99}{none}",
+                "{:<8} {:>10} {:>10} {:>10} {:>9} {:>10} | {:>7} {:>7} {:>7} {:>7}",
                 CHANNELS[i],
+                opt(e.delta_p50),
+                opt(e.delta_p99),
+                opt(e.delta),
+                e.t_at_max_s
+                    .map(|t| format!("{t:.3}"))
+                    .unwrap_or_else(|| "-".into()),
+                num(e.max_abs_fbar),
                 e.samples_used,
                 e.samples_below_floor,
-                e.samples_excluded,
-                num(e.max_abs_fbar)
+                e.samples_near_ground,
+                e.samples_excluded
             );
+        }
+        if estimates.iter().any(|e| e.delta.is_none()) {
+            let _ = writeln!(o, "(none: no usable sample; δ taken as 0)");
         }
     }
     let all32 = gain_conditions::all_met(&report.theorem1);
@@ -354,6 +407,7 @@ pub fn render(
             .collect();
         let _ = writeln!(o, "Channels failing (36): {}.", failing.join(", "));
     }
+    let _ = writeln!(o, "\n{MEANING}");
     o
 }
 

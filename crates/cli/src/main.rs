@@ -4,7 +4,8 @@
 //!
 //! Exit codes: 0 success; 1 an error (bad scenario, I/O); 2 a usage error (clap); 3 the run's
 //! outputs were written but the flight did not complete (crashed, diverged, flyaway, ...);
-//! 5 the run reached its end but its mission is not complete.
+//! 4 `check-gains`: conditions (32)/(36) fail on a channel; 5 the run reached its end but its
+//! mission is not complete.
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -12,7 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use supertwist_cli::check_gains::{self, DeltaSource, DEFAULT_BOUNDARY_LAYER, DEFAULT_DELTA};
 use supertwist_cli::link::{session, transport::parse_gcs_address};
-use supertwist_cli::perturbation::{Perturbation, DEFAULT_SIGMA_FLOOR};
+use supertwist_cli::perturbation::{Percentile, Perturbation, DEFAULT_SIGMA_FLOOR};
 use supertwist_cli::run::{self, load_scenario, RunArgs};
 use supertwist_sim::Scenario;
 
@@ -33,7 +34,8 @@ const EXIT_MISSION_INCOMPLETE: u8 = 5;
                   its log, summary, Figures 1-7 and an HTML report; give it a scenario file to \
                   fly your own (`supertwist scenario --print-default` shows every field).\n\n\
                   Exit codes: 0 success, 1 error, 2 usage error, 3 the flight did not complete, \
-                  5 the run reached its end but the mission is not complete."
+                  4 check-gains: the gain conditions fail on a channel, 5 the run reached its \
+                  end but the mission is not complete."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -301,6 +303,17 @@ struct CheckGainsCmd {
     /// f̄_i = σ̇_i + V_i, which contains those terms (g for z).
     #[arg(long, value_enum, default_value_t = PerturbationArg::Residual)]
     perturbation: PerturbationArg,
+    /// With --from-log: which statistic of |f̄_i| / |σ_i|^½ over the flight is δ_i for the
+    /// verdict: the median, the 99th percentile, or the maximum (one sample sets it).
+    #[arg(long, value_enum, default_value_t = JudgeArg::P99)]
+    judge: JudgeArg,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum JudgeArg {
+    P50,
+    P99,
+    Max,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -384,7 +397,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.command {
         Command::Run(c) => cmd_run(c),
-        Command::CheckGains(c) => cmd_check_gains(c).map(|()| ExitCode::SUCCESS),
+        Command::CheckGains(c) => cmd_check_gains(c),
         Command::Scenario(c) => cmd_scenario(c).map(|()| ExitCode::SUCCESS),
         Command::Link(c) => cmd_link(c),
         Command::Campaign(c) => cmd_campaign(c),
@@ -564,7 +577,10 @@ fn cmd_link(c: LinkCmd) -> Result<ExitCode> {
     }
 }
 
-fn cmd_check_gains(c: CheckGainsCmd) -> Result<()> {
+/// Exit code of `check-gains` when conditions (32)/(36) fail on a channel.
+const EXIT_GAINS_FAIL: u8 = 4;
+
+fn cmd_check_gains(c: CheckGainsCmd) -> Result<ExitCode> {
     let from_log_scenario = c
         .from_log
         .as_ref()
@@ -580,7 +596,12 @@ fn cmd_check_gains(c: CheckGainsCmd) -> Result<()> {
                 PerturbationArg::Residual => Perturbation::Residual,
                 PerturbationArg::Paper => Perturbation::Paper,
             };
-            check_gains::delta_from_log(dir, &config.vehicle, &gains, kind, c.sigma_floor)?
+            let judge = match c.judge {
+                JudgeArg::P50 => Percentile::P50,
+                JudgeArg::P99 => Percentile::P99,
+                JudgeArg::Max => Percentile::Max,
+            };
+            check_gains::delta_from_log(dir, &config.vehicle, &gains, kind, c.sigma_floor, judge)?
         }
         None => DeltaSource::Given(c.delta.map(|d| d.0).unwrap_or([DEFAULT_DELTA; 6])),
     };
@@ -599,7 +620,11 @@ fn cmd_check_gains(c: CheckGainsCmd) -> Result<()> {
             &report
         )
     );
-    Ok(())
+    Ok(if check_gains::all_met(&report) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_GAINS_FAIL)
+    })
 }
 
 fn cmd_scenario(c: ScenarioCmd) -> Result<()> {

@@ -42,9 +42,13 @@
 //!   moves the reference and makes σ jump, which is not a perturbation of the flight);
 //! - the motors are running (U1 > 0);
 //! - |σ_i| is at least `sigma_floor`: the ratio grows without bound as σ → 0, where the
-//!   difference noise dominates, so such samples are skipped and counted.
+//!   difference noise dominates, so such samples are skipped and counted;
+//! - the vehicle is clear of the ground: no sample within [`GROUND_MARGIN_S`] of a logged ground
+//!   contact (`on_ground`), so the contact forces of touchdown and take-off, which no flight law
+//!   is meant to reject and which the paper's model (eq. 1–8) does not contain, are left out.
 //!
-//! The 99th percentile of the ratio is given too: the maximum is set by a single sample.
+//! The ratio's 50th and 99th percentiles are given beside its maximum, with the time of the
+//! maximum: the maximum is set by a single sample. [`Percentile`] says which one the verdict uses.
 
 use supertwist_control::{
     math::{wrap_pi, Trig},
@@ -59,6 +63,43 @@ pub const CHANNELS: [&str; 6] = ["x", "y", "z", "roll φ", "pitch θ", "yaw ψ"]
 /// for φ, θ, ψ). A documented choice: 1e-3, about the σ produced by a 1 mm or 1 mrad error with
 /// the default k_i.
 pub const DEFAULT_SIGMA_FLOOR: f64 = 1e-3;
+
+/// Samples within this time of a logged ground contact are excluded, s: the 0.5 s around
+/// touchdown and take-off (a documented choice: the touchdown transient of the default mission
+/// lasts about 0.3 s).
+pub const GROUND_MARGIN_S: f64 = 0.5;
+
+/// Which statistic of |f̄_i| / |σ_i|^½ over a flight is taken as δ_i for the verdict.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Percentile {
+    /// The median.
+    P50,
+    /// The 99th percentile (the default): robust to the few samples of a transient.
+    #[default]
+    P99,
+    /// The maximum, the strict reading of Assumption 1.
+    Max,
+}
+
+impl Percentile {
+    /// The statistic of `e`.
+    pub fn of(self, e: &ChannelEstimate) -> Option<f64> {
+        match self {
+            Percentile::P50 => e.delta_p50,
+            Percentile::P99 => e.delta_p99,
+            Percentile::Max => e.delta,
+        }
+    }
+
+    /// Its name as printed.
+    pub fn name(self) -> &'static str {
+        match self {
+            Percentile::P50 => "p50",
+            Percentile::P99 => "p99",
+            Percentile::Max => "max",
+        }
+    }
+}
 
 /// Which perturbation is bounded (see the module documentation).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -76,6 +117,8 @@ pub struct ChannelEstimate {
     /// Estimated δ_i = max |f̄_i| / |σ_i|^½ (units of f̄_i / √σ_i), or `None` if no sample
     /// counted.
     pub delta: Option<f64>,
+    /// 50th percentile (median) of |f̄_i| / |σ_i|^½ over the counted samples.
+    pub delta_p50: Option<f64>,
     /// 99th percentile of |f̄_i| / |σ_i|^½ over the counted samples.
     pub delta_p99: Option<f64>,
     /// Time of the sample that gave the maximum, s.
@@ -89,6 +132,28 @@ pub struct ChannelEstimate {
     /// Samples skipped because the channel was inactive, the mode changed around the sample,
     /// the motors were off, a value was not finite, or the sample was the last one.
     pub samples_excluded: usize,
+    /// Samples skipped because they lie within [`GROUND_MARGIN_S`] of a ground contact.
+    pub samples_near_ground: usize,
+}
+
+/// For each row, whether it lies within `margin` seconds of a row logged `on_ground`.
+pub fn near_ground(rows: &[LogRow], margin: f64) -> Vec<bool> {
+    let mut near = vec![false; rows.len()];
+    let mut last = f64::NEG_INFINITY;
+    for (k, r) in rows.iter().enumerate() {
+        if r.on_ground {
+            last = r.t;
+        }
+        near[k] = r.t - last <= margin;
+    }
+    let mut next = f64::INFINITY;
+    for (k, r) in rows.iter().enumerate().rev() {
+        if r.on_ground {
+            next = r.t;
+        }
+        near[k] |= next - r.t <= margin;
+    }
+    near
 }
 
 /// Whether channel `i` (0..6) is driven by an STA in `mode`.
@@ -165,6 +230,7 @@ pub fn estimate_delta(
     let mut est = [ChannelEstimate::default(); 6];
     let mut ratios: [Vec<f64>; 6] = Default::default();
     let n = rows.len();
+    let ground = near_ground(rows, GROUND_MARGIN_S);
     for k in 0..n {
         // The residual needs both neighbours (second differences of the references), the
         // paper's perturbation the next row (forward difference of σ).
@@ -172,6 +238,12 @@ pub fn estimate_delta(
         if !usable {
             for e in &mut est {
                 e.samples_excluded += 1;
+            }
+            continue;
+        }
+        if ground[k] || ground[k + 1] || (k > 0 && ground[k - 1]) {
+            for e in &mut est {
+                e.samples_near_ground += 1;
             }
             continue;
         }
@@ -214,9 +286,12 @@ pub fn estimate_delta(
     }
     for (e, r) in est.iter_mut().zip(ratios.iter_mut()) {
         if !r.is_empty() {
-            let idx = ((r.len() - 1) as f64 * 0.99).round() as usize;
-            let (_, p, _) = r.select_nth_unstable_by(idx, f64::total_cmp);
-            e.delta_p99 = Some(*p);
+            let mut nth = |q: f64| {
+                let idx = ((r.len() - 1) as f64 * q).round() as usize;
+                *r.select_nth_unstable_by(idx, f64::total_cmp).1
+            };
+            e.delta_p99 = Some(nth(0.99));
+            e.delta_p50 = Some(nth(0.5));
         }
     }
     est
@@ -377,5 +452,53 @@ mod tests {
         );
         assert_eq!(est[2].samples_used, 6);
         assert_eq!(est[2].samples_excluded, 4);
+    }
+
+    #[test]
+    fn samples_near_a_ground_contact_are_excluded_and_counted() {
+        // GIVEN 2 s at 1 kHz with ground contact over [0, 0.2] s and at t = 1.8 s (a bounce),
+        // with a huge contact perturbation on σ̇_z there, THEN no sample within 0.5 s of a
+        // contact is used and the estimate does not see the contact.
+        let p = NominalParams::default();
+        let gains = Gains::default();
+        let rows = rows_with(2001, |t, r| {
+            r.on_ground = t <= 0.2 || (t - 1.8).abs() < 1e-9;
+            r.sigma[2] = if r.on_ground { 50.0 } else { 0.05 };
+        });
+        let est = estimate_delta(&rows, &p, &gains, Perturbation::Paper, DEFAULT_SIGMA_FLOOR);
+        let z = &est[2];
+        // Used: (0.7, 1.3) s, open at both ends by the neighbours of the differences.
+        assert!(z.samples_near_ground > 1000, "{z:?}");
+        assert!(z.samples_used > 500 && z.samples_used < 610, "{z:?}");
+        let t = z.t_at_max_s.unwrap();
+        assert!(t > 0.7 && t < 1.3, "max at {t}");
+        // What is left is the hover: V_z = g on a constant σ, so δ = g/√0.05 everywhere.
+        let expected = p.gravity / 0.05f64.sqrt();
+        for d in [z.delta, z.delta_p50, z.delta_p99] {
+            assert!((d.unwrap() - expected).abs() < 1e-6 * expected, "{z:?}");
+        }
+        let near = near_ground(&rows, GROUND_MARGIN_S);
+        assert!(near[700] && !near[701] && !near[1299] && near[1300]);
+    }
+
+    #[test]
+    fn percentiles_are_ordered_and_the_judged_one_is_picked() {
+        let p = NominalParams::default();
+        let gains = Gains {
+            k: [0.0; 6],
+            ..Gains::default()
+        };
+        // A perturbation that grows along the flight: the median is below the p99, below the max.
+        let rows = rows_with(1001, |t, r| {
+            r.sigma[3] = 0.04;
+            r.u[1] = p.ixx * t;
+        });
+        let e = estimate_delta(&rows, &p, &gains, Perturbation::Paper, DEFAULT_SIGMA_FLOOR)[3];
+        let (p50, p99, max) = (e.delta_p50.unwrap(), e.delta_p99.unwrap(), e.delta.unwrap());
+        assert!(p50 < p99 && p99 < max, "{p50} {p99} {max}");
+        assert!((p50 - 0.5 / 0.2).abs() < 0.01, "{p50}");
+        assert_eq!(Percentile::P50.of(&e), Some(p50));
+        assert_eq!(Percentile::P99.of(&e), Some(p99));
+        assert_eq!(Percentile::Max.of(&e), Some(max));
     }
 }

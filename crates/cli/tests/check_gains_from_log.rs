@@ -11,14 +11,17 @@ fn bounds_are_estimated_from_a_logged_flight() {
     write(&dir, "takeoff.toml", TAKEOFF_3S);
     supertwist_ok(&dir, &["run", "takeoff.toml", "--out", "o"]);
 
-    let (out, _) = supertwist_ok(&dir, &["check-gains", "--from-log", "o"]);
+    let o = supertwist(&dir, &["check-gains", "--from-log", "o"]);
+    let (out, _) = text(&o);
+    let failed = out.contains("NOT met");
+    assert_eq!(o.status.code(), Some(if failed { 4 } else { 0 }), "{out}");
     assert!(out.contains("estimated from"), "{out}");
     assert!(out.contains("log.csv"), "{out}");
     assert!(
         out.contains("takeoff_3s"),
         "gains from o/scenario.toml: {out}"
     );
-    assert!(out.contains("below the floor"), "{out}");
+    assert!(out.contains("below the |σ| floor"), "{out}");
     assert!(out.contains("Verdict on this flight"), "{out}");
 }
 

@@ -18,7 +18,11 @@ fn channel_lines(out: &str) -> Vec<&str> {
 #[test]
 fn the_default_check_prints_six_channels_and_a_verdict() {
     let dir = scratch("check-gains");
-    let (out, _) = supertwist_ok(&dir, &["check-gains"]);
+    // With the default δ = 0.1, z and yaw (δ_max 0.077) fail: exit code 4.
+    let o = supertwist(&dir, &["check-gains"]);
+    assert_eq!(o.status.code(), Some(4));
+    let (out, _) = text(&o);
+    assert!(out.contains("Channels failing (36): z, yaw ψ."), "{out}");
     let lines = channel_lines(&out);
     assert_eq!(lines.len(), 6, "{out}");
     for (l, c) in lines.iter().zip(CHANNELS) {
@@ -31,7 +35,9 @@ fn the_default_check_prints_six_channels_and_a_verdict() {
 #[test]
 fn given_bounds_are_used_and_large_ones_fail() {
     let dir = scratch("check-gains-delta");
-    let (out, _) = supertwist_ok(&dir, &["check-gains", "--delta", "50,50,50,50,50,50"]);
+    let o = supertwist(&dir, &["check-gains", "--delta", "50,50,50,50,50,50"]);
+    assert_eq!(o.status.code(), Some(4));
+    let (out, _) = text(&o);
     assert_eq!(channel_lines(&out).len(), 6);
     assert!(out.contains("NOT met"), "{out}");
     assert!(out.contains("50.0000"), "{out}");
