@@ -126,6 +126,16 @@ pub fn mode_color(mode: FlightMode) -> RGBColor {
     }
 }
 
+/// Height of the plant's ground, m (the model's ground plane is z = 0).
+pub const GROUND_Z_M: f64 = 0.0;
+
+/// An altitude reference as drawn: never below the ground. During a landing the controller
+/// keeps its reference up to 0.5 m below the vehicle (the land detector needs it below), so on
+/// the ground it lies under the ground plane; the figures show the ground instead.
+fn ground_clamped(z_ref: f64) -> f64 {
+    z_ref.max(GROUND_Z_M)
+}
+
 /// Mode label for legends.
 fn mode_label(mode: FlightMode) -> &'static str {
     match mode {
@@ -219,13 +229,15 @@ where
             |r| (r.pos[0], r.pos[1]),
             |r| (r.pos_ref[0], r.pos_ref[1]),
             true,
+            true,
         ),
         FigureKind::LateralXz => path_view(
             &area,
             input,
             ("x (east) [m]", "z (up) [m]"),
             |r| (r.pos[0], r.pos[2]),
-            |r| (r.pos_ref[0], r.pos_ref[2]),
+            |r| (r.pos_ref[0], ground_clamped(r.pos_ref[2])),
+            false,
             false,
         ),
         FigureKind::LateralYz => path_view(
@@ -233,7 +245,8 @@ where
             input,
             ("y (north) [m]", "z (up) [m]"),
             |r| (r.pos[1], r.pos[2]),
-            |r| (r.pos_ref[1], r.pos_ref[2]),
+            |r| (r.pos_ref[1], ground_clamped(r.pos_ref[2])),
+            false,
             false,
         ),
         FigureKind::Pose => tracking_panels(
@@ -250,7 +263,7 @@ where
             ["x (east)", "y (north)", "z (up)"],
             "m",
             |r| r.pos,
-            |r| r.pos_ref,
+            |r| [r.pos_ref[0], r.pos_ref[1], ground_clamped(r.pos_ref[2])],
         ),
         FigureKind::ControlLaws => {
             let names = ["U1 (thrust)", "U2 (roll)", "U3 (pitch)", "U4 (yaw)"];
@@ -486,6 +499,8 @@ enum Mark {
     Ring(RGBColor),
     /// A filled triangle (start).
     Triangle,
+    /// A filled square (GPS-fixed holds in the aerial view).
+    Square(RGBColor),
 }
 
 struct LegendEntry {
@@ -529,6 +544,10 @@ where
             ))?,
             Mark::Ring(c) => area.draw(&Circle::new((20, y), 6, c.stroke_width(2)))?,
             Mark::Triangle => area.draw(&TriangleMarker::new((20, y), 7, BLACK.filled()))?,
+            Mark::Square(c) => area.draw(&Rectangle::new(
+                [(14, y - 6), (26, y + 6)],
+                ShapeStyle::from(c).filled(),
+            ))?,
         }
         area.draw(&Text::new(e.label.as_str(), (x1 + 8, y - 8), font.clone()))?;
     }
@@ -544,6 +563,7 @@ fn path_view<DB: DrawingBackend>(
     pos: impl Fn(&LogRow) -> (f64, f64),
     reference: impl Fn(&LogRow) -> (f64, f64),
     equal_aspect: bool,
+    label_holds: bool,
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -644,6 +664,46 @@ where
             ));
         }
     }
+    // Data units per pixel, and the track (for placing labels off it).
+    let (pw, ph) = plot_area.dim_in_pixel();
+    let px = (
+        (x1 - x0) / (pw as f64 - 105.0).max(1.0),
+        (y1 - y0) / (ph as f64 - 65.0).max(1.0),
+    );
+    let track_pts: Vec<(f64, f64)> = segments
+        .iter()
+        .flat_map(|s| s.1.iter().copied())
+        .chain(reference_pts.iter().copied())
+        .collect();
+    let mut placed: Vec<[(f64, f64); 2]> = Vec::new();
+    if label_holds {
+        // Each GPS-fixed hold: a square at the mean position with its duration. In the aerial
+        // view a hold is a point of the path, so without a mark it would not show.
+        let holds = gps_holds(rows, &pos);
+        if !holds.is_empty() {
+            let color = mode_color(FlightMode::GpsFixed);
+            for &(p, _) in &holds {
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at(p)
+                        + Rectangle::new([(-7, -7), (7, 7)], ShapeStyle::from(color).filled()),
+                ))?;
+                placed.push([
+                    (p.0 - 7.0 * px.0, p.1 - 7.0 * px.1),
+                    (p.0 + 7.0 * px.0, p.1 + 7.0 * px.1),
+                ]);
+            }
+            for &(p, secs) in &holds {
+                let text = format!("hold {secs:.1} s");
+                let offset = clear_offset(p, &text, &track_pts, &placed, px);
+                placed.push(label_box(p, offset, &text, px));
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at(p)
+                        + Text::new(text, offset, ("sans-serif", 13).into_font().color(&color)),
+                ))?;
+            }
+            legend.push(LegendEntry::new("GPS-fixed hold", Mark::Square(color)));
+        }
+    }
     if !switch_pts.is_empty() {
         chart.draw_series(
             switch_pts
@@ -661,9 +721,13 @@ where
                 None => labels.push((p, format!("T{k}"))),
             }
         }
-        chart.draw_series(labels.into_iter().map(|(p, text)| {
-            EmptyElement::at(p) + Text::new(text, (7, -18), ("sans-serif", 13).into_font())
-        }))?;
+        for (p, text) in labels {
+            let offset = clear_offset(p, &text, &track_pts, &placed, px);
+            placed.push(label_box(p, offset, &text, px));
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(p) + Text::new(text, offset, ("sans-serif", 13).into_font()),
+            ))?;
+        }
         legend.push(LegendEntry::new("mode switch", Mark::Ring(SWITCH_COLOR)));
     }
     if let Some(first) = segments.first().and_then(|s| s.1.first()) {
@@ -675,6 +739,95 @@ where
         legend.push(LegendEntry::new("start", Mark::Triangle));
     }
     draw_legend(&legend_area, &legend)
+}
+
+/// The GPS-fixed segments of `rows`: the mean position of each (in the view's coordinates) and
+/// its duration, s.
+fn gps_holds(rows: &[LogRow], pos: &impl Fn(&LogRow) -> (f64, f64)) -> Vec<((f64, f64), f64)> {
+    let mut holds = Vec::new();
+    let mut k = 0;
+    while k < rows.len() {
+        if rows[k].mode != FlightMode::GpsFixed {
+            k += 1;
+            continue;
+        }
+        let start = k;
+        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+        while k < rows.len() && rows[k].mode == FlightMode::GpsFixed {
+            let p = pos(&rows[k]);
+            if p.0.is_finite() && p.1.is_finite() {
+                (sx, sy, n) = (sx + p.0, sy + p.1, n + 1.0);
+            }
+            k += 1;
+        }
+        let end_t = rows.get(k).unwrap_or(&rows[k - 1]).t;
+        if n > 0.0 {
+            holds.push(((sx / n, sy / n), end_t - rows[start].t));
+        }
+    }
+    holds
+}
+
+/// The box (data coordinates) of a 13 px label `text` drawn at pixel `offset` from `p`.
+fn label_box(p: (f64, f64), offset: (i32, i32), text: &str, px: (f64, f64)) -> [(f64, f64); 2] {
+    let w = 7.0 * text.chars().count() as f64;
+    let (ox, oy) = (offset.0 as f64, offset.1 as f64);
+    // Pixel y grows downward.
+    [
+        (p.0 + ox * px.0, p.1 - (oy + 14.0) * px.1),
+        (p.0 + (ox + w) * px.0, p.1 - oy * px.1),
+    ]
+}
+
+/// Of eight places around `p`, the one whose label box stays farthest from the track and from
+/// the labels and marks already placed.
+fn clear_offset(
+    p: (f64, f64),
+    text: &str,
+    track: &[(f64, f64)],
+    placed: &[[(f64, f64); 2]],
+    px: (f64, f64),
+) -> (i32, i32) {
+    let w = 7 * text.chars().count() as i32;
+    let candidates = [
+        (10, -24),
+        (10, 8),
+        (-10 - w, -24),
+        (-10 - w, 8),
+        (12, -7),
+        (-12 - w, -7),
+        (-w / 2, -32),
+        (-w / 2, 14),
+    ];
+    // Distance in pixels from a point to a box.
+    let dist = |b: &[(f64, f64); 2], q: (f64, f64)| {
+        let dx = ((b[0].0 - q.0).max(q.0 - b[1].0)).max(0.0) / px.0;
+        let dy = ((b[0].1 - q.1).max(q.1 - b[1].1)).max(0.0) / px.1;
+        dx.hypot(dy)
+    };
+    let overlap = |a: &[(f64, f64); 2], b: &[(f64, f64); 2]| {
+        a[0].0 < b[1].0 && b[0].0 < a[1].0 && a[0].1 < b[1].1 && b[0].1 < a[1].1
+    };
+    let score = |offset: (i32, i32)| {
+        let b = label_box(p, offset, text, px);
+        let clearance = track
+            .iter()
+            .map(|&q| dist(&b, q))
+            .fold(f64::INFINITY, f64::min);
+        let clash = placed.iter().filter(|o| overlap(&b, o)).count() as f64;
+        clearance.min(40.0) - 100.0 * clash
+    };
+    candidates
+        .into_iter()
+        .fold((candidates[0], f64::NEG_INFINITY), |best, c| {
+            let s = score(c);
+            if s > best.1 {
+                (c, s)
+            } else {
+                best
+            }
+        })
+        .0
 }
 
 /// Indices 0, stride, 2·stride, … and always the last one.

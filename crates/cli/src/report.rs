@@ -117,8 +117,10 @@ pub fn render(input: &ReportInput) -> String {
     }
     h.push_str("<nav>");
     for (id, label) in [
-        ("metrics", "Metrics"),
+        ("results", "Results"),
+        ("metrics", "Tracking"),
         ("switches", "Switches"),
+        ("chattering", "Chattering"),
         ("events", "Events"),
         ("figures", "Figures"),
         ("scenario", "Scenario"),
@@ -144,15 +146,27 @@ pub fn render(input: &ReportInput) -> String {
     }
     h.push_str("</table>\n");
 
-    h.push_str("<h2 id=\"metrics\">Metrics</h2>\n");
+    h.push_str("<h2 id=\"results\">Results</h2>\n");
+    h.push_str(&results_table(s.get("acceptance")));
+    let metrics = s.get("metrics").unwrap_or(&Value::Null);
+    h.push_str("<h2 id=\"metrics\">Tracking by mode</h2>\n");
+    h.push_str(&segments_table(metrics.get("segments")));
+    h.push_str("<h2 id=\"switches\">Switches</h2>\n");
+    h.push_str(&switches_table(s.get("switches"), metrics.get("switches")));
+    h.push_str(&holds_and_wind(metrics));
+    h.push_str("<h2 id=\"chattering\">Chattering</h2>\n");
+    h.push_str(&chattering_table(metrics.get("chattering")));
+    h.push_str("<h2 id=\"events\">Events</h2>\n");
+    h.push_str(&list_or_none(s.get("events"), "No event."));
+    h.push_str(
+        "<details><summary>Every metric as written to summary.json</summary>\n<p>The same \
+         numbers as above, with their summary.json names (SI units: m, s, N, N m, rad, Hz).</p>\n",
+    );
     match s.get("metrics") {
         Some(m) => h.push_str(&table(m)),
         None => h.push_str("<p>No metrics.</p>\n"),
     }
-    h.push_str("<h2 id=\"switches\">Switches</h2>\n");
-    h.push_str(&list_or_none(s.get("switches"), "No mode switch."));
-    h.push_str("<h2 id=\"events\">Events</h2>\n");
-    h.push_str(&list_or_none(s.get("events"), "No event."));
+    h.push_str("</details>\n");
 
     h.push_str("<h2 id=\"figures\">Figures</h2>\n");
     for f in input.figures {
@@ -177,6 +191,259 @@ pub fn render(input: &ReportInput) -> String {
         h,
         "<p><small>Written by supertwist {}.</small></p>\n</body>\n</html>\n",
         env!("CARGO_PKG_VERSION")
+    );
+    h
+}
+
+fn num_cell(v: Option<&Value>) -> String {
+    match v.and_then(Value::as_f64) {
+        Some(x) => format!("<td class=\"num\">{}</td>", format_number(x)),
+        None => "<td>—</td>".to_string(),
+    }
+}
+
+fn text_of<'a>(v: &'a Value, key: &str) -> &'a str {
+    v.get(key).and_then(Value::as_str).unwrap_or("")
+}
+
+/// The headline table: each acceptance quantity with its meaning, value, unit and bound.
+fn results_table(acceptance: Option<&Value>) -> String {
+    let Some(items) = acceptance.and_then(Value::as_array) else {
+        return "<p>No acceptance quantities.</p>\n".to_string();
+    };
+    let mut h = String::from(
+        "<table>\n<tr><th>quantity</th><th>value</th><th>unit</th><th>bound</th><th>met</th>\
+         <th>meaning</th></tr>\n",
+    );
+    for c in items {
+        let met = match c.get("met").and_then(Value::as_bool) {
+            Some(true) => "<td class=\"ok\">yes</td>",
+            Some(false) => "<td class=\"bad\">NO</td>",
+            None => "<td>not flown</td>",
+        };
+        let _ = writeln!(
+            h,
+            "<tr><th>{}</th>{}<td>{}</td><td>{}</td>{met}<td>{}</td></tr>",
+            esc(text_of(c, "quantity")),
+            num_cell(c.get("value")),
+            esc(text_of(c, "unit")),
+            esc(text_of(c, "bound")),
+            esc(text_of(c, "meaning")),
+        );
+    }
+    h.push_str("</table>\n");
+    h
+}
+
+/// What the position error measures in each mode.
+fn measured_in(mode: &str) -> &'static str {
+    match mode {
+        "autonomous" => "3-D distance to the reference trajectory",
+        "gps_fixed" => "3-D distance to the held point",
+        "altitude" => "altitude error only (the horizontal reference follows the vehicle)",
+        "manual" => "nothing: attitude from the sticks, no position reference",
+        _ => "",
+    }
+}
+
+fn segments_table(segments: Option<&Value>) -> String {
+    let Some(items) = segments.and_then(Value::as_array).filter(|a| !a.is_empty()) else {
+        return "<p>No mode segment.</p>\n".to_string();
+    };
+    let mut h = String::from(
+        "<table>\n<tr><th>mode</th><th>from [s]</th><th>to [s]</th><th>RMS error [m]</th>\
+         <th>max error [m]</th><th>the error measures</th></tr>\n",
+    );
+    for seg in items {
+        let mode = text_of(seg, "mode");
+        let tracked = mode != "manual";
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td>{}{}{}{}<td>{}</td></tr>",
+            esc(mode),
+            num_cell(seg.get("t_start_s")),
+            num_cell(seg.get("t_end_s")),
+            if tracked {
+                num_cell(seg.get("rmse_m"))
+            } else {
+                "<td>—</td>".into()
+            },
+            if tracked {
+                num_cell(seg.get("max_error_m"))
+            } else {
+                "<td>—</td>".into()
+            },
+            measured_in(mode)
+        );
+    }
+    h.push_str("</table>\n");
+    h
+}
+
+/// The controller's switch records with the altitude change measured after each.
+fn switches_table(records: Option<&Value>, measured: Option<&Value>) -> String {
+    let Some(items) = records.and_then(Value::as_array).filter(|a| !a.is_empty()) else {
+        return "<p>No mode switch.</p>\n".to_string();
+    };
+    let measured = measured.and_then(Value::as_array);
+    let mut h = String::from(
+        "<table>\n<tr><th>t [s]</th><th>from</th><th>to</th><th>reason</th>\
+         <th>altitude change in 3 s [m]</th><th>jump U1 [N]</th><th>U2 [N m]</th>\
+         <th>U3 [N m]</th><th>U4 [N m]</th></tr>\n",
+    );
+    for r in items {
+        let t = r.get("t_s").and_then(Value::as_f64);
+        let dz = measured.and_then(|m| {
+            m.iter()
+                .filter(|x| text_of(x, "to") == text_of(r, "to"))
+                .find(|x| {
+                    let tx = x.get("t_s").and_then(Value::as_f64);
+                    matches!((t, tx), (Some(a), Some(b)) if (a - b).abs() < 0.0015)
+                })
+                .and_then(|x| x.get("altitude_deviation_m"))
+        });
+        let jump = r.get("u_jump").and_then(Value::as_array);
+        let _ = write!(
+            h,
+            "<tr>{}<td>{}</td><td>{}</td><td>{}</td>{}",
+            num_cell(r.get("t_s")),
+            esc(text_of(r, "from")),
+            esc(text_of(r, "to")),
+            esc(text_of(r, "reason")),
+            num_cell(dz)
+        );
+        for i in 0..4 {
+            h.push_str(&num_cell(jump.and_then(|j| j.get(i))));
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str(
+        "</table>\n<p>Jumps: the largest step-to-step change of the commanded U_i in the 50 ms \
+         from the switch; a bumpless switch shows no more than the ordinary variation.</p>\n",
+    );
+    h
+}
+
+fn holds_and_wind(metrics: &Value) -> String {
+    let mut h = String::new();
+    if let Some(holds) = metrics
+        .get("gps_holds")
+        .and_then(Value::as_array)
+        .filter(|a| !a.is_empty())
+    {
+        h.push_str(
+            "<h3>GPS-fixed holds</h3>\n<table>\n<tr><th>entry [s]</th><th>exit [s]</th>\
+             <th>held point x, y, z [m]</th><th>largest deviation [m]</th></tr>\n",
+        );
+        for x in holds {
+            let point = x
+                .get("held_point_m")
+                .and_then(Value::as_array)
+                .map(|p| {
+                    p.iter()
+                        .filter_map(Value::as_f64)
+                        .map(format_number)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                })
+                .unwrap_or_else(|| "— (shorter than 1.5 s)".into());
+            let _ = writeln!(
+                h,
+                "<tr>{}{}<td>{point}</td>{}</tr>",
+                num_cell(x.get("t_entry_s")),
+                num_cell(x.get("t_exit_s")),
+                num_cell(x.get("max_deviation_m"))
+            );
+        }
+        h.push_str("</table>\n");
+    }
+    if let Some(wind) = metrics
+        .get("wind")
+        .and_then(Value::as_array)
+        .filter(|a| !a.is_empty())
+    {
+        h.push_str(
+            "<h3>Wind</h3>\n<table>\n<tr><th>from [s]</th><th>to [s]</th>\
+             <th>largest deviation [m]</th><th>recovery time [s]</th></tr>\n",
+        );
+        for x in wind {
+            let rec = match x.get("recovery_time_s").and_then(Value::as_f64) {
+                Some(r) => format!("<td class=\"num\">{}</td>", format_number(r)),
+                None => "<td class=\"bad\">never</td>".into(),
+            };
+            let _ = writeln!(
+                h,
+                "<tr>{}{}{}{rec}</tr>",
+                num_cell(x.get("start_s")),
+                num_cell(x.get("end_s")),
+                num_cell(x.get("max_deviation_m"))
+            );
+        }
+        h.push_str("</table>\n");
+    }
+    h
+}
+
+/// Hover and cruise chattering: the high-frequency RMS of U, rotor speeds and attitude, the
+/// dominant frequency and the total variation of U2..U4.
+fn chattering_table(ch: Option<&Value>) -> String {
+    let rows: Vec<(&str, &Value)> = ["hover", "cruise"]
+        .iter()
+        .filter_map(|k| {
+            ch.and_then(|c| c.get(*k))
+                .filter(|v| !v.is_null())
+                .map(|v| (*k, v))
+        })
+        .collect();
+    if rows.is_empty() {
+        return "<p>No hover or cruise window long enough to measure.</p>\n".to_string();
+    }
+    let mut h = String::from(
+        "<table>\n<tr><th>window</th><th>mode</th><th>from–to [s]</th>\
+         <th>dominant frequency [Hz]</th><th>U1 [N]</th><th>U2, U3, U4 [N m]</th>\
+         <th>rotor speeds, largest [rad/s]</th><th>φ, θ, ψ [deg]</th>\
+         <th>total variation of U2, U3, U4 [N m/s]</th></tr>\n",
+    );
+    let list = |v: &Value, key: &str, scale: f64, from: usize| -> String {
+        v.get(key)
+            .and_then(Value::as_array)
+            .map(|a| {
+                a.iter()
+                    .skip(from)
+                    .filter_map(Value::as_f64)
+                    .map(|x| format_number(x * scale))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            })
+            .unwrap_or_default()
+    };
+    for (name, w) in rows {
+        let f = |k: &str| w.get(k).and_then(Value::as_f64);
+        let u1 = w
+            .get("u_hf_rms")
+            .and_then(Value::as_array)
+            .and_then(|a| a.first());
+        let rotor = w
+            .get("rotor_speed_hf_rms_rads")
+            .and_then(Value::as_array)
+            .map(|a| a.iter().filter_map(Value::as_f64).fold(0.0, f64::max));
+        let _ = writeln!(
+            h,
+            "<tr><th>{name}</th><td>{}</td><td>{}–{}</td>{}{}<td>{}</td>{}<td>{}</td><td>{}</td></tr>",
+            esc(text_of(w, "mode")),
+            f("t_start_s").map(format_number).unwrap_or_default(),
+            f("t_end_s").map(format_number).unwrap_or_default(),
+            num_cell(w.get("dominant_frequency_hz")),
+            num_cell(u1),
+            list(w, "u_hf_rms", 1.0, 1),
+            num_cell(rotor.map(Value::from).as_ref()),
+            list(w, "euler_hf_rms_rad", 180.0 / std::f64::consts::PI, 0),
+            list(w, "u_total_variation_per_s", 1.0, 0),
+        );
+    }
+    h.push_str(
+        "</table>\n<p>RMS of the part above about 2 Hz: the residual from a centred 0.25 s moving \
+         average, over the first GPS-fixed hover and the longest autonomous cruise, from 1 s after entry.</p>\n",
     );
     h
 }
@@ -325,7 +592,15 @@ mod tests {
             "steps": 12500,
             "wall_s": 0.1,
             "motor_force_limit_n": 7.29,
-            "metrics": {"rmse_m": [{"mode": "autonomous", "rmse_m": 0.031}], "sat_fraction": 0.0},
+            "metrics": {
+                "rmse_m": [{"mode": "autonomous", "rmse_m": 0.031}],
+                "sat_fraction": 0.0,
+                "segments": [{"mode": "altitude", "t_start_s": 0.0, "t_end_s": 8.0, "rmse_m": 0.001, "max_error_m": 0.002}],
+            },
+            "acceptance": [
+                {"quantity": "tracking RMSE (autonomous)", "meaning": "m", "unit": "m", "value": 0.12, "bound": "≤ 0.1", "met": false},
+                {"quantity": "deviation in the wind", "meaning": "w", "unit": "m", "value": null, "bound": "≤ 0.5", "met": null},
+            ],
             "switches": [{"t_s": 8.0, "from": "autonomous", "to": "gps_fixed", "u_jump": [0.1, 0.0, 0.0, 0.0]}],
             "events": [{"t_s": 1.0, "text": "waypoint <1> reached"}],
         })
@@ -372,9 +647,17 @@ mod tests {
         assert!(!page.contains("<script>"));
         assert!(page.contains("&lt;script&gt;alert(1)&lt;/script&gt;"));
         assert!(page.contains("waypoint &lt;1&gt; reached"));
-        assert!(page.contains("<th>u_jump</th>"));
+        assert!(page.contains("<th>jump U1 [N]</th>"));
         assert!(page.contains("gps_fixed"));
         assert!(page.contains("0.03100"));
+        // The headline table: quantity, value, unit, bound, verdict, meaning.
+        assert!(page.contains(
+            "<tr><th>tracking RMSE (autonomous)</th><td class=\"num\">0.1200</td><td>m</td>\
+             <td>≤ 0.1</td><td class=\"bad\">NO</td>"
+        ));
+        assert!(page.contains("<td>not flown</td>"));
+        // Each mode segment says what its error measures.
+        assert!(page.contains("altitude error only"));
     }
 
     #[test]

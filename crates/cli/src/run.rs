@@ -364,6 +364,10 @@ pub fn summary_json(
         json!(plant_vs_nominal(&loaded.scenario)),
     );
     map.insert(
+        "acceptance".into(),
+        json!(supertwist_sim::acceptance::criteria(&result.metrics)),
+    );
+    map.insert(
         "supertwist_version".into(),
         json!(env!("CARGO_PKG_VERSION")),
     );

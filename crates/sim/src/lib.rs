@@ -13,6 +13,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod acceptance;
 pub mod campaign;
 pub mod chattering;
 pub mod engine;
