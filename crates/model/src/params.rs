@@ -20,6 +20,10 @@ pub struct ParamError {
     pub value: f64,
     /// The accepted range, in words (e.g. "a finite number > 0 kg").
     pub expected: String,
+    /// Another field of the same check with its value and the range it would need, given the
+    /// others: (field, value, expected). A scenario blames it when its file writes it and not
+    /// `field`.
+    pub alternative: Option<(String, f64, String)>,
 }
 
 impl ParamError {
@@ -29,7 +33,14 @@ impl ParamError {
             field: field.into(),
             value,
             expected: expected.into(),
+            alternative: None,
         }
+    }
+
+    /// The same error, with `field` = `value` (needing `expected`) as the alternative culprit.
+    pub fn or(mut self, field: &str, value: f64, expected: impl Into<String>) -> Self {
+        self.alternative = Some((field.into(), value, expected.into()));
+        self
     }
 }
 
@@ -180,10 +191,21 @@ impl Params {
         }
         finite("omega_max", self.omega_max)?;
         if self.omega_max <= hover {
+            // Hover needs 4 b ω² = m g: the largest mass these rotors hold up.
+            let max_mass = 4.0 * self.thrust_coeff * self.omega_max * self.omega_max / self.gravity;
             return Err(ParamError::new(
                 "omega_max",
                 self.omega_max,
                 format!("above the hover rotor speed {hover:.1} rad/s"),
+            )
+            .or(
+                "mass",
+                self.mass,
+                format!(
+                    "below {max_mass:.3} kg, the most that rotors limited to omega_max = {} rad/s \
+                     can hover (raise vehicle.omega_max for a heavier vehicle)",
+                    self.omega_max
+                ),
             ));
         }
         positive("motor_natural_freq", self.motor_natural_freq, "rad/s")?;

@@ -22,7 +22,22 @@ pub struct ScenarioError {
     /// The offending value, as written or as read, if there is one.
     pub got: Option<String>,
     /// What was expected, if it can be said.
-    pub expected: Option<String>,
+    pub expected: Option<Box<str>>,
+    /// Another field of the same check, named instead of `field` when the file does not write
+    /// `field` but writes this one (a mass too large for the default `omega_max` is the mass's
+    /// error: the user wrote the mass).
+    pub alternative: Option<Box<Alternative>>,
+}
+
+/// The other field of a check that involves two (see [`ScenarioError::alternative`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Alternative {
+    /// Dotted path of the field.
+    pub field: String,
+    /// Its value.
+    pub got: String,
+    /// What it should have been, given the other field's value.
+    pub expected: String,
 }
 
 impl ScenarioError {
@@ -35,6 +50,7 @@ impl ScenarioError {
             message: message.into(),
             got: None,
             expected: None,
+            alternative: None,
         }
     }
 
@@ -52,7 +68,8 @@ impl ScenarioError {
             field: field.into(),
             message: message.into(),
             got: Some(short_value(&got.to_string())),
-            expected: Some(expected.into()),
+            expected: Some(expected.into().into_boxed_str()),
+            alternative: None,
         }
     }
 }

@@ -117,20 +117,26 @@ fn resolve_table(
     };
     let Some(spec) = base.as_str() else {
         return Err(ScenarioError {
-            expected: Some(format!(
-                "a string: a built-in name ({}) or a path relative to this file",
-                built_in_names()
-            )),
+            expected: Some(
+                format!(
+                    "a string: a built-in name ({}) or a path relative to this file",
+                    built_in_names()
+                )
+                .into(),
+            ),
             got: Some(base.to_string()),
             ..at_key(text, origin, BASE_KEY, "the base is not a string")
         });
     };
     let (b_origin, b_text, id) = load_base(spec, origin).map_err(|message| ScenarioError {
         got: Some(format!("\"{spec}\"")),
-        expected: Some(format!(
-            "a built-in name ({}) or a readable scenario file relative to this file",
-            built_in_names()
-        )),
+        expected: Some(
+            format!(
+                "a built-in name ({}) or a readable scenario file relative to this file",
+                built_in_names()
+            )
+            .into(),
+        ),
         ..at_key(text, origin, BASE_KEY, &message)
     })?;
     if let Some(i) = chain.iter().position(|c| *c == id) {
@@ -145,7 +151,7 @@ fn resolve_table(
     }
     if chain.len() > MAX_BASE_DEPTH {
         return Err(ScenarioError {
-            expected: Some(format!("at most {MAX_BASE_DEPTH} bases in a chain")),
+            expected: Some(format!("at most {MAX_BASE_DEPTH} bases in a chain").into()),
             ..at_key(
                 text,
                 origin,
@@ -196,7 +202,7 @@ fn appends_of(v: Option<&Value>, text: &str, origin: &str) -> Result<Vec<String>
             .join(", ")
     ));
     let bad = |got: String| ScenarioError {
-        expected: expected.clone(),
+        expected: expected.clone().map(Into::into),
         got: Some(got),
         ..at_key(
             text,

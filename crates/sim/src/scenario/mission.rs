@@ -252,7 +252,8 @@ pub(super) fn resolve_scenario_file(
         field: "mission.file".into(),
         message,
         got,
-        expected,
+        expected: expected.map(Into::into),
+        alternative: None,
     };
     if !scenario.mission.items.is_empty() {
         return Err(error(

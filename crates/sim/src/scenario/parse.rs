@@ -61,7 +61,8 @@ impl Scenario {
     /// first) that writes the field.
     fn from_layers(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
         let resolved = layers::resolve(text, origin)?;
-        let locate = |e: ScenarioError| {
+        let locate = |mut e: ScenarioError| {
+            prefer_written(&mut e, |f| layers::writes(&resolved.own, f));
             if e.field.is_empty() || layers::writes(&resolved.own, &e.field) {
                 return locate_semantic_error(&resolved.own, origin, e);
             }
@@ -152,7 +153,7 @@ fn too_large(origin: &str, len: u64) -> ScenarioError {
         } else {
             format!("{len} bytes")
         }),
-        expected: Some(format!("at most {MAX_FILE_BYTES} bytes (1 MiB)")),
+        expected: Some(format!("at most {MAX_FILE_BYTES} bytes (1 MiB)").into()),
         ..ScenarioError::document(origin, "the scenario file is too large")
     }
 }
@@ -244,6 +245,7 @@ pub(super) fn locate_toml_error(text: &str, origin: &str, e: &toml::de::Error) -
         message: clip(&message, 400),
         got,
         expected: None,
+        alternative: None,
     }
 }
 
@@ -271,9 +273,22 @@ fn enclosing_header(text: &str, offset: usize) -> String {
         .unwrap_or_default()
 }
 
+/// Blames the error's alternative field instead of its field when the text writes the
+/// alternative and not the field (see [`ScenarioError::alternative`]).
+fn prefer_written(e: &mut ScenarioError, writes: impl Fn(&str) -> bool) {
+    if let Some(alt) = e.alternative.take() {
+        if !writes(&e.field) && writes(&alt.field) {
+            e.field = alt.field;
+            e.got = Some(alt.got);
+            e.expected = Some(alt.expected.into());
+        }
+    }
+}
+
 fn locate_semantic_error(text: &str, origin: &str, mut e: ScenarioError) -> ScenarioError {
     e.origin = origin.into();
     let (doc, _) = DeTable::parse_recoverable(text);
+    prefer_written(&mut e, |f| layers::writes(text, f));
     let (line, column) = match spans::span_of_path(&doc, &e.field) {
         Some(span) => spans::line_col(text, span.start),
         // The field and its whole section took their defaults: the error is in the defaults'

@@ -56,6 +56,7 @@ pub(super) fn check_parsed(
                 ),
                 got: None,
                 expected: None,
+                alternative: None,
             });
         }
     };
@@ -121,7 +122,8 @@ fn located(text: &str, origin: &str, m: Mismatch) -> ScenarioError {
         field: clip(&m.field, 120),
         message: m.message,
         got: Some(clip(&m.got, 60)),
-        expected: Some(m.expected),
+        expected: Some(m.expected.into()),
+        alternative: None,
     }
 }
 

@@ -21,12 +21,20 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         validate_name(&self.name)?;
         self.vehicle.validate().map_err(|e| {
-            ScenarioError::value(
+            let mut err = ScenarioError::value(
                 format!("vehicle.{}", e.field),
                 "invalid vehicle parameter",
                 e.value,
                 e.expected,
-            )
+            );
+            err.alternative = e.alternative.map(|(field, value, expected)| {
+                Box::new(super::error::Alternative {
+                    field: format!("vehicle.{field}"),
+                    got: value.to_string(),
+                    expected,
+                })
+            });
+            err
         })?;
         self.controller.validate().map_err(|e| {
             ScenarioError::value(
