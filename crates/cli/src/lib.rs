@@ -27,6 +27,7 @@
 
 pub mod campaign;
 pub mod chart;
+pub mod chatter_predict;
 pub mod check_gains;
 pub mod figures;
 pub mod link;

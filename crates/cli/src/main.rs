@@ -80,6 +80,21 @@ enum Command {
     CheckGains(CheckGainsCmd),
     /// Scenario files: print the full default scenario, commented, or check a file.
     Scenario(ScenarioCmd),
+    /// Predict the attitude limit cycle of the STA against the motors' lag (harmonic balance)
+    /// for several motor bandwidths, and with --simulate fly each to compare.
+    #[command(
+        long_about = "Predict, by harmonic balance (the describing function of the STA with \
+        the plant's second-order motors, Boiko & Fridman 2005), the limit cycle of the paper's \
+        attitude law: its frequency and the high-frequency RMS of roll, U2 and the rotor \
+        speeds, as the run's chattering measure reports them, for each motor natural \
+        frequency ω_n of --omega-n. The gains are the scenario's (default: the built-in \
+        forest-fire mission).\n\n\
+        With --simulate, each ω_n is also flown (the scenario with [vehicle] \
+        motor_natural_freq = ω_n and attitude_law = \"paper\") and its GPS-fixed hover \
+        measured. With --out DIR, chatter_prediction.csv and the figure \
+        chatter_prediction.svg/.png are written there."
+    )]
+    ChatterPredict(ChatterPredictCmd),
     /// Fly a scenario as a MAVLink 2 vehicle for QGroundControl, pymavlink or MAVSDK, in real
     /// time or faster.
     #[command(
@@ -323,6 +338,25 @@ enum PerturbationArg {
 }
 
 #[derive(Args, Debug)]
+struct ChatterPredictCmd {
+    /// Scenario whose gains and plant are used. Default: the built-in forest-fire mission.
+    scenario: Option<PathBuf>,
+    /// Motor natural frequencies ω_n to predict for, rad/s.
+    #[arg(long, value_name = "W1,W2,..", value_delimiter = ',',
+          default_values_t = [25.0, 35.0, 50.0, 100.0, 200.0], value_parser = parse_positive)]
+    omega_n: Vec<f64>,
+    /// Also fly each ω_n and measure the hover.
+    #[arg(long)]
+    simulate: bool,
+    /// Write chatter_prediction.csv and the figure into this directory.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Use an output directory that supertwist did not create.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(Args, Debug)]
 #[command(group = clap::ArgGroup::new("action").required(true).args(["print_default", "check", "resolve"]))]
 struct ScenarioCmd {
     /// Print the full default scenario (the forest-fire mission), every field with its default
@@ -399,6 +433,7 @@ fn main() -> ExitCode {
         Command::Run(c) => cmd_run(c),
         Command::CheckGains(c) => cmd_check_gains(c),
         Command::Scenario(c) => cmd_scenario(c).map(|()| ExitCode::SUCCESS),
+        Command::ChatterPredict(c) => cmd_chatter_predict(c).map(|()| ExitCode::SUCCESS),
         Command::Link(c) => cmd_link(c),
         Command::Campaign(c) => cmd_campaign(c),
         Command::Pil(c) => cmd_pil(c),
@@ -625,6 +660,52 @@ fn cmd_check_gains(c: CheckGainsCmd) -> Result<ExitCode> {
     } else {
         ExitCode::from(EXIT_GAINS_FAIL)
     })
+}
+
+fn cmd_chatter_predict(c: ChatterPredictCmd) -> Result<()> {
+    use rayon::prelude::*;
+    use supertwist_cli::chatter_predict as cp;
+    let loaded = load_scenario(c.scenario.as_deref())?;
+    let scenario = &loaded.scenario;
+    let rows: Vec<cp::Row> = c
+        .omega_n
+        .par_iter()
+        .map(|&wn| {
+            let mut row = cp::predict_row(scenario, wn);
+            if c.simulate {
+                row.measured = cp::simulate(scenario, wn);
+            }
+            row
+        })
+        .collect();
+    print!("{}", cp::render(scenario, &rows));
+    if let Some(dir) = &c.out {
+        let out = supertwist_cli::output::OutDir::prepare(dir, c.force)?;
+        out.write("chatter_prediction.csv", cp::csv(&rows).as_bytes())?;
+        let (lo, hi) = c
+            .omega_n
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &w| (a.min(w), b.max(w)));
+        let curve: Vec<cp::Row> = (0..=120)
+            .map(|i| {
+                let w = (lo.ln() + (hi.ln() - lo.ln()) * i as f64 / 120.0).exp();
+                cp::predict_row(scenario, w)
+            })
+            .collect();
+        supertwist_cli::chart::write_svg_and_png(
+            &cp::PredictionFigure {
+                scenario: &scenario.name,
+                curve: &curve,
+                rows: &rows,
+            },
+            &out,
+        )?;
+        println!(
+            "wrote {} (chatter_prediction.csv, chatter_prediction.svg, chatter_prediction.png)",
+            dir.display()
+        );
+    }
+    Ok(())
 }
 
 fn cmd_scenario(c: ScenarioCmd) -> Result<()> {
