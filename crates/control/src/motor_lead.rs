@@ -76,12 +76,26 @@
 //! 1 kHz chattering and the rotors swing at 283 rad/s HF RMS (0.21° of roll). No cap on ω_f is
 //! applied yet: for motors that fast, fly [`AttitudeLaw::Paper`].
 //!
-//! The lead's clamp to [ω_min, ω_max] is not reported to the STA anti-windup, and a command step
-//! of Δ moves the lead's output by up to r²Δ = 25Δ, so aggressive manoeuvres hit the clamp. On
-//! the simulator's random-switching campaign (`random_switching_campaign_is_stable`) 2 of its
-//! runs crash with this law (tilt beyond 90° at 18.4 s and 29.5 s), and the RC-loss hold of
-//! `rc_loss_holds_position_with_a_fix` drifts 0.1007 m against its 0.1 m bound. That is why
-//! [`AttitudeLaw::Paper`] stays the default.
+//! A command step of Δ moves the lead's output by up to r²Δ = 25Δ. Unbounded, that put aggressive
+//! manoeuvres against the rotor limits, past the mixer's priority (the clamp after the mixer is
+//! not its desaturation): 2 of 16 runs of the random-switching campaign
+//! (`random_switching_campaign_is_stable`) flipped over. So the lead's correction, L ω_d − ω_d,
+//! is limited to ±[`LEAD_CORRECTION_LIMIT`] (40 rad/s) per rotor: the limit cycle it removes
+//! swings the rotors by ±10 rad/s at ω_n = 50 rad/s (±20 at 25), well inside, while a large step
+//! gets no more than 40 rad/s of lead. With it, 200 random-switching runs of that campaign
+//! (`supertwist campaign`, seed 7) have no crash, as with the paper's law, and the hover figures
+//! above hold (50/50: 0.0025°, 0.0038 N m, 0.53 rad/s; 25/25: 0.0073°, 0.0087 N m; 25/50:
+//! 0.16°). Leading the torques U2..U4 before the mixer instead (so that the mixer's priority
+//! acts on the led commands) was tried and is worse: 9 of the same 16 runs crashed.
+//!
+//! A motor 20× faster than the nominal (1000 against 50 rad/s) is over-led: the rotors then
+//! chatter at the correction limit and the landing is not detected. Set the nominal to the
+//! motors' measured response, or fly [`AttitudeLaw::Paper`].
+//!
+//! # The default
+//! [`AttitudeLaw::ActuatorAware`] is the default: it is what makes the paper's claim of
+//! chattering-free control hold with these motors. `attitude_law = "paper"` flies eq. (17) as
+//! printed, limit cycle included (`supertwist chatter-predict` predicts it).
 
 use crate::{math::valid_dt, params::NominalParams, Real};
 
@@ -91,12 +105,16 @@ use crate::{math::valid_dt, params::NominalParams, Real};
 /// (π/h = 3142 rad/s), so the trapezoidal filter's frequency warping stays small.
 pub const LEAD_BANDWIDTH_RATIO: Real = 5.0;
 
+/// Largest correction L ω_d − ω_d the lead adds to a rotor-speed command, rad/s. Documented
+/// choice (module docs, # Limits): 4× the ±10 rad/s rotor swing of the limit cycle it removes
+/// at the default ω_n; 20 and 80 measured the same on the hover and the campaign.
+pub const LEAD_CORRECTION_LIMIT: Real = 40.0;
+
 /// Which attitude law the stack runs (`[controller] attitude_law` in a scenario).
 ///
-/// The default is [`AttitudeLaw::Paper`]: the lead inverts whatever nominal motor model it is
-/// given, and a motor much faster than that model is over-led (an ideal actuator is the
-/// extreme); and on the simulator's random-switching campaign it does not yet keep every run
-/// upright (module docs, # Limits).
+/// The default is [`AttitudeLaw::ActuatorAware`] (module docs, # The default). It inverts the
+/// nominal motor model it is given: a motor much faster than that model is over-led (an ideal
+/// actuator is the extreme), so fly [`AttitudeLaw::Paper`] on motors that are not characterised.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(
     feature = "serde",
@@ -106,16 +124,16 @@ pub const LEAD_BANDWIDTH_RATIO: Real = 5.0;
 pub enum AttitudeLaw {
     /// The paper's explicit STA, eq. (9)–(17), with the rotor commands of the mixer sent as they
     /// are.
-    #[default]
     Paper,
     /// The same STA, with the rotor commands passed through the inversion of the nominal motor
-    /// model ([`MotorLead`], module docs).
+    /// model ([`MotorLead`], module docs). The default.
+    #[default]
     ActuatorAware,
 }
 
 impl AttitudeLaw {
-    /// The default law (the [`Default`]): [`AttitudeLaw::Paper`].
-    pub const DEFAULT: AttitudeLaw = AttitudeLaw::Paper;
+    /// The default law (the [`Default`]): [`AttitudeLaw::ActuatorAware`].
+    pub const DEFAULT: AttitudeLaw = AttitudeLaw::ActuatorAware;
 
     /// The scenario spelling: `paper` or `actuator_aware`.
     pub const fn name(self) -> &'static str {
@@ -158,6 +176,20 @@ impl MotorLead {
     /// positive and finite advances nothing; non-finite commands or a non-positive nominal ω_n
     /// restart the lead at `desired`.
     pub fn step(&mut self, p: &NominalParams, desired: [Real; 4], dt: Real) -> [Real; 4] {
+        let led = self.step_unclamped(p, desired, dt);
+        if !desired.iter().all(|w| w.is_finite()) {
+            return led; // a restart at the command: nothing to clamp it against
+        }
+        core::array::from_fn(|i| {
+            let lim = LEAD_CORRECTION_LIMIT;
+            let w = desired[i] + (led[i] - desired[i]).max(-lim).min(lim);
+            w.max(p.omega_min).min(p.omega_max)
+        })
+    }
+
+    /// [`Self::step`] without the clamp to the rotor-speed range: L applied to any four
+    /// signals (the stack leads U2..U4 with it, before the mixer).
+    pub fn step_unclamped(&mut self, p: &NominalParams, desired: [Real; 4], dt: Real) -> [Real; 4] {
         let wn = p.motor_natural_freq;
         let usable = wn.is_finite()
             && wn > 0.0
@@ -189,8 +221,7 @@ impl MotorLead {
         core::array::from_fn(|i| {
             let (y, y_dot) = (self.y[i], self.y_dot[i]);
             let y_ddot = wf * wf * (desired[i] - y) - 2.0 * wf * y_dot;
-            let w = y + c1 * y_dot + c2 * y_ddot;
-            w.max(p.omega_min).min(p.omega_max)
+            y + c1 * y_dot + c2 * y_ddot
         })
     }
 }
@@ -265,7 +296,11 @@ mod tests {
         let p = NominalParams::default();
         let mut lead = MotorLead::NEW;
         lead.step(&p, [500.0; 4], 0.001);
-        let out = lead.step(&p, [880.0; 4], 0.001);
+        // A step to the top: the output stays in range and its lead is at most the limit.
+        let out = lead.step(&p, [870.0; 4], 0.001);
+        assert!(out.iter().all(|&w| w <= p.omega_max));
+        assert!(out.iter().all(|&w| w <= 870.0 + LEAD_CORRECTION_LIMIT));
+        let out = lead.step(&p, [1000.0; 4], 0.001);
         assert!(out.iter().all(|&w| w == p.omega_max));
         let out = lead.step(&p, [Real::NAN; 4], 0.001);
         assert!(out.iter().all(|w| w.is_nan()));

@@ -6,8 +6,7 @@ mod common;
 
 use common::{perturbed, Plant};
 use supertwist_control::{
-    stack::ControlStack, AxisRef, ControllerConfig, HorizontalSetpoint, Real, Setpoint,
-    VerticalSetpoint,
+    stack::ControlStack, AxisRef, HorizontalSetpoint, Real, Setpoint, VerticalSetpoint,
 };
 
 const DT: Real = 1e-3;
@@ -22,7 +21,7 @@ fn setpoint(roll: Real, z: AxisRef) -> Setpoint {
 
 #[test]
 fn altitude_step_with_mass_error_settles_without_offset() {
-    let cfg = ControllerConfig::default();
+    let cfg = common::ideal_motor_config();
     let mut plant = Plant::new(perturbed(&cfg.vehicle), 0.0);
     let mut stack = ControlStack::new();
     let sp = setpoint(0.0, AxisRef::hold(2.0));
@@ -56,7 +55,7 @@ fn altitude_step_with_mass_error_settles_without_offset() {
 #[test]
 fn tracks_a_climb_ramp_with_feed_forward_while_banked() {
     // Banked at 0.3 rad the whole time: the law divides by cos φ cos θ.
-    let cfg = ControllerConfig::default();
+    let cfg = common::ideal_motor_config();
     let mut plant = Plant::new(perturbed(&cfg.vehicle), 0.0);
     let mut stack = ControlStack::new();
     // Start on the ramp's initial point after a hover phase, then climb at 0.5 m/s.
@@ -89,7 +88,7 @@ fn tracks_a_climb_ramp_with_feed_forward_while_banked() {
 #[test]
 fn manual_thrust_with_zero_throttle_reference_holds_climb_rate_when_tilted() {
     // Nominal plant (no model error): Th_r = 0 gives vertical thrust m g at any tilt (eq. 18).
-    let cfg = ControllerConfig::default();
+    let cfg = common::ideal_motor_config();
     let mut plant = Plant::new(cfg.vehicle, 5.0);
     let mut stack = ControlStack::new();
     let sp = Setpoint {

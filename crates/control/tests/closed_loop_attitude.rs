@@ -6,8 +6,7 @@ mod common;
 
 use common::{perturbed, Plant};
 use supertwist_control::{
-    stack::ControlStack, AxisRef, ControllerConfig, HorizontalSetpoint, Real, Setpoint, Vec3,
-    VerticalSetpoint,
+    stack::ControlStack, AxisRef, HorizontalSetpoint, Real, Setpoint, Vec3, VerticalSetpoint,
 };
 
 const DT: Real = 1e-3;
@@ -22,7 +21,7 @@ fn attitude_setpoint(roll: Real, pitch: Real, yaw: Real) -> Setpoint {
 
 #[test]
 fn tracks_attitude_steps_and_rejects_a_disturbance_torque() {
-    let cfg = ControllerConfig::default();
+    let cfg = common::ideal_motor_config();
     let mut plant = Plant::new(perturbed(&cfg.vehicle), 10.0);
     let mut stack = ControlStack::new();
     let sp = attitude_setpoint(0.3, -0.2, 1.0);
@@ -76,7 +75,7 @@ fn tracks_attitude_steps_and_rejects_a_disturbance_torque() {
 
 #[test]
 fn yaw_takes_the_short_way_across_pi() {
-    let cfg = ControllerConfig::default();
+    let cfg = common::ideal_motor_config();
     let mut plant = Plant::new(perturbed(&cfg.vehicle), 10.0);
     plant.euler.z = 3.0;
     let mut stack = ControlStack::new();

@@ -6,8 +6,7 @@ mod common;
 
 use common::{perturbed, Plant};
 use supertwist_control::{
-    stack::ControlStack, AxisRef, ControllerConfig, HorizontalSetpoint, Real, Setpoint,
-    VerticalSetpoint,
+    stack::ControlStack, AxisRef, HorizontalSetpoint, Real, Setpoint, VerticalSetpoint,
 };
 
 const DT: Real = 1e-3;
@@ -25,7 +24,7 @@ fn hold(x: Real, y: Real, z: Real, yaw: Real) -> Setpoint {
 
 #[test]
 fn holds_position_at_any_heading() {
-    let cfg = ControllerConfig::default();
+    let cfg = common::ideal_motor_config();
     for yaw in [0.0, 2.0, -2.5] {
         let mut plant = Plant::new(perturbed(&cfg.vehicle), 5.0);
         plant.xy = [1.0, -0.5];
@@ -60,7 +59,7 @@ fn holds_position_at_any_heading() {
 fn tracks_a_circle_with_feed_forward_against_a_steady_wind_force() {
     // Circle of radius 2 m at 0.5 rad/s (1 m/s, 0.5 m/s²), heading fixed at 1 rad, a 1 N
     // disturbance force toward −x (wind) from the start.
-    let cfg = ControllerConfig::default();
+    let cfg = common::ideal_motor_config();
     let mut plant = Plant::new(perturbed(&cfg.vehicle), 5.0);
     plant.xy = [2.0, 0.0];
     plant.vxy = [0.0, 1.0];

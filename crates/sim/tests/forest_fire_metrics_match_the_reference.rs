@@ -1,17 +1,25 @@
-//! The default forest-fire flight reproduces its stored metrics: a refactor or a speed-up that
-//! changes behaviour by more than 1e-9 in any metric fails here.
+//! The default forest-fire flight reproduces its stored metrics, and so does the same flight with
+//! the paper's attitude law (`attitude_law = "paper"`, the default before the actuator-aware
+//! law): a refactor or a speed-up that changes behaviour by more than 1e-9 in any metric fails
+//! here.
 //!
-//! The reference `tests/data/forest_fire_metrics.json` was written from the flight itself. A
-//! change that is meant to alter the flight regenerates it with
+//! The references `tests/data/forest_fire_metrics*.json` were written from the flights
+//! themselves. A change that is meant to alter a flight regenerates them with
 //! `SUPERTWIST_BLESS=1 cargo test -p supertwist-sim --test forest_fire_metrics_match_the_reference`
 //! and says why in its commit.
 
 use serde_json::Value;
+use supertwist_control::AttitudeLaw;
 use supertwist_sim::{run, NullSink, RunOptions, Scenario};
 
 const REFERENCE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/tests/data/forest_fire_metrics.json"
+);
+/// The flight of the paper's attitude law, unchanged since it was the default.
+const REFERENCE_PAPER_LAW: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/forest_fire_metrics_paper_law.json"
 );
 /// Largest difference allowed between a metric and its reference (absolute, in its unit).
 const TOLERANCE: f64 = 1e-9;
@@ -50,19 +58,26 @@ fn diff(path: &str, got: &Value, want: &Value, out: &mut Vec<String>) {
     }
 }
 
-#[test]
-fn forest_fire_metrics_match_the_stored_reference() {
-    let result = run(
-        &Scenario::forest_fire(),
-        &mut NullSink,
-        RunOptions::default(),
-    );
+fn check(scenario: &Scenario, reference: &str) {
+    let result = run(scenario, &mut NullSink, RunOptions::default());
     let got = serde_json::to_value(&result).unwrap();
     if std::env::var_os("SUPERTWIST_BLESS").is_some() {
-        std::fs::write(REFERENCE, serde_json::to_string_pretty(&got).unwrap()).unwrap();
+        std::fs::write(reference, serde_json::to_string_pretty(&got).unwrap()).unwrap();
     }
-    let want: Value = serde_json::from_str(&std::fs::read_to_string(REFERENCE).unwrap()).unwrap();
+    let want: Value = serde_json::from_str(&std::fs::read_to_string(reference).unwrap()).unwrap();
     let mut out = Vec::new();
     diff("", &got, &want, &mut out);
     assert!(out.is_empty(), "the flight changed:\n{}", out.join("\n"));
+}
+
+#[test]
+fn forest_fire_metrics_match_the_stored_reference() {
+    check(&Scenario::forest_fire(), REFERENCE);
+}
+
+#[test]
+fn the_paper_law_flies_as_it_did_when_it_was_the_default() {
+    let mut s = Scenario::forest_fire();
+    s.controller.attitude_law = AttitudeLaw::Paper;
+    check(&s, REFERENCE_PAPER_LAW);
 }

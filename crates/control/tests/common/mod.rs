@@ -106,3 +106,13 @@ pub fn perturbed(p: &NominalParams) -> NominalParams {
         ..*p
     }
 }
+
+/// The default configuration with the paper's attitude law: this plant's rotors follow their
+/// commands at once, and the default law's motor lead, which inverts a 50 rad/s motor, would
+/// over-lead them (`crates/control/src/motor_lead.rs`, # Limits).
+pub fn ideal_motor_config() -> supertwist_control::ControllerConfig {
+    supertwist_control::ControllerConfig {
+        attitude_law: supertwist_control::AttitudeLaw::Paper,
+        ..supertwist_control::ControllerConfig::default()
+    }
+}

@@ -30,6 +30,16 @@ pub fn update(ctl: &mut Controller, inputs: &Inputs) -> Output {
     }
 }
 
+/// The default configuration with the paper's attitude law: this plant's rotors follow their
+/// commands at once, and the default law's motor lead, which inverts a 50 rad/s motor, would
+/// over-lead them (`crates/control/src/motor_lead.rs`, # Limits).
+pub fn ideal_motor_config() -> ControllerConfig {
+    ControllerConfig {
+        attitude_law: supertwist_control::AttitudeLaw::Paper,
+        ..ControllerConfig::default()
+    }
+}
+
 /// Control and plant step, s (the paper's 1 ms).
 pub const DT: Real = 0.001;
 
@@ -116,9 +126,9 @@ pub struct Sim {
 }
 
 impl Sim {
-    /// Plant at rest at `pos`, controller armed in `mode` (default configuration).
+    /// Plant at rest at `pos`, controller armed in `mode` ([`ideal_motor_config`]).
     pub fn new(mode: FlightMode, pos: Vec3) -> Self {
-        let mut ctl = Controller::new(ControllerConfig::default(), mode);
+        let mut ctl = Controller::new(ideal_motor_config(), mode);
         ctl.arm();
         Self {
             ctl,

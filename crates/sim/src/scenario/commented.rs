@@ -51,7 +51,7 @@ pub(crate) const COMMENTS: &[(&str, &str)] = &[
     ("controller.nominal.motor_natural_freq", "Nominal motor natural frequency ω_n, rad/s, for the actuator-aware attitude law (the plant's default)"),
     ("controller.nominal.motor_damping", "Nominal motor damping ratio ζ (the plant's default: critically damped)"),
     ("controller.nominal.drag_accel_coeff", "Drag feed-forward ½ρC/m per axis x, y, z, 1/m (0: drag left to the STA, as the paper)"),
-    ("controller.attitude_law", "Attitude law: \"paper\" (eq. 17 as printed; the default) or \"actuator_aware\" (the same STA with the nominal motor model inverted on the rotor commands: no motor limit cycle)"),
+    ("controller.attitude_law", "Attitude law: \"actuator_aware\" (the default: the paper's STA with the nominal motor model inverted on the rotor commands, so no limit cycle with the motors) or \"paper\" (eq. 17 as printed, which limit-cycles against the motors' lag)"),
     ("controller.gains", "Gains of the channels [x, y, z, roll, pitch, yaw] (the paper's i = 1, 3, 5, 7, 9, 11)"),
     ("controller.gains.lambda", "STA proportional gains λ_i (the paper's Section V)"),
     ("controller.gains.alpha", "STA integral gains α_i (the paper's Section V)"),
