@@ -30,6 +30,7 @@ pub mod chart;
 pub mod chatter_predict;
 pub mod check_gains;
 pub mod figures;
+pub mod law_figure;
 pub mod link;
 pub mod output;
 pub mod perturbation;

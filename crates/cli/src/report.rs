@@ -26,6 +26,8 @@ pub struct ReportInput<'a> {
     pub summary: &'a Value,
     /// The figures, in order.
     pub figures: &'a [RenderedFigure],
+    /// Figures beyond the paper's seven: (file stem, title, SVG text).
+    pub extra_figures: &'a [(&'static str, &'static str, String)],
 }
 
 const CSS: &str = "
@@ -178,6 +180,17 @@ pub fn render(input: &ReportInput) -> String {
              </figcaption>\n</figure>\n",
             title = esc(f.kind.title()),
             svg = strip_xml_prolog(&f.svg),
+        );
+    }
+
+    for (stem, title, svg) in input.extra_figures {
+        let _ = write!(
+            h,
+            "<figure id=\"{stem}\">\n<h3>{title}</h3>\n{svg}\n<figcaption>{title}. Files: \
+             <a href=\"{stem}.svg\">{stem}.svg</a>, <a href=\"{stem}.png\">{stem}.png</a>.\
+             </figcaption>\n</figure>\n",
+            title = esc(title),
+            svg = strip_xml_prolog(svg),
         );
     }
 
@@ -616,6 +629,7 @@ mod tests {
             scenario_toml: "[sim]\nduration_s = 20.0\n",
             summary: &s,
             figures: &figs,
+            extra_figures: &[],
         });
         assert!(page.starts_with("<!DOCTYPE html>"));
         assert_eq!(page.matches("<svg").count(), 7);
@@ -639,6 +653,7 @@ mod tests {
             scenario_toml: "name = \"<script>alert(1)</script>\"",
             summary: &s,
             figures: &[],
+            extra_figures: &[],
         });
         assert!(page.contains("crashed"));
         assert!(page.contains("t = 12.500 s"));

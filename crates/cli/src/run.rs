@@ -285,12 +285,36 @@ pub fn run_flown_by(
             wind_intervals: &result.wind_intervals,
             force_limit_n: result.motor_force_limit_n,
         };
-        let (figs, toml) = rayon::join(
-            || figures::write_all(&input, &out),
-            || out.write("scenario.toml", scenario.to_toml_string().as_bytes()),
+        // Figure 8 (the hover flown with both attitude laws) when the flight has a hover.
+        let hover_start = result
+            .metrics
+            .chattering
+            .hover
+            .as_ref()
+            .map(|h| h.t_start_s);
+        let ((figs, toml), fig8) = rayon::join(
+            || {
+                rayon::join(
+                    || figures::write_all(&input, &out),
+                    || out.write("scenario.toml", scenario.to_toml_string().as_bytes()),
+                )
+            },
+            || -> Result<Vec<(&'static str, &'static str, String)>> {
+                let Some(t) = hover_start else {
+                    return Ok(Vec::new());
+                };
+                let fig = crate::law_figure::HoverLawsFigure::fly(scenario, t);
+                let svg = crate::chart::write_svg_and_png(&fig, &out)?;
+                Ok(vec![(
+                    "fig8_hover_laws",
+                    crate::law_figure::HoverLawsFigure::TITLE,
+                    svg,
+                )])
+            },
         );
         let figs = figs?;
         toml?;
+        let fig8 = fig8?;
         let mut summary = summary_json(&result, loaded, args.log_every, log_rows)?;
         for (name, value) in extra {
             summary[name] = value;
@@ -301,6 +325,7 @@ pub fn run_flown_by(
             scenario_toml: &loaded.text,
             summary: &summary,
             figures: &figs,
+            extra_figures: &fig8,
         });
         out.write("report.html", page.as_bytes())?;
 

@@ -1,0 +1,165 @@
+//! Figure 8 of a run: U2 and roll over one second of the GPS-fixed hover, flown with the paper's
+//! explicit attitude law and with the actuator-aware law (the default), everything else equal.
+//!
+//! The paper's law limit-cycles against the motors' lag (`supertwist chatter-predict`); the
+//! figure shows the cycle and its absence at full rate. Both flights are flown again up to the
+//! end of the window, at full rate (the run's own rows in memory are decimated), so the figure
+//! costs two partial flights (about 0.05 s each on the forest-fire mission).
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use supertwist_control::AttitudeLaw;
+use supertwist_sim::{run, LogRow, LogSink, RunOptions, Scenario};
+
+use crate::chart::{self, DrawResult, Figure};
+
+/// Length of the window, s.
+pub const WINDOW_S: f64 = 1.0;
+/// Start of the window after the start of the hover's chattering window, s.
+pub const WINDOW_OFFSET_S: f64 = 1.0;
+
+/// Keeps (t, U2, roll) of the rows inside [t0, t1].
+struct Window {
+    t0: f64,
+    t1: f64,
+    rows: Vec<(f64, f64, f64)>,
+}
+
+impl LogSink for Window {
+    fn record(&mut self, row: &LogRow) -> std::io::Result<()> {
+        if row.t >= self.t0 && row.t <= self.t1 {
+            self.rows.push((row.t, row.u[1], row.euler[0]));
+        }
+        Ok(())
+    }
+}
+
+/// The hover window flown with both laws.
+pub struct HoverLawsFigure {
+    scenario: String,
+    paper: Vec<(f64, f64, f64)>,
+    aware: Vec<(f64, f64, f64)>,
+}
+
+fn fly(scenario: &Scenario, law: AttitudeLaw, t0: f64, t1: f64) -> Vec<(f64, f64, f64)> {
+    let mut s = scenario.clone();
+    s.controller.attitude_law = law;
+    s.sim.duration_s = t1.min(scenario.duration_s());
+    let mut w = Window {
+        t0,
+        t1,
+        rows: Vec::with_capacity(((t1 - t0) / scenario.sim.dt_s) as usize + 2),
+    };
+    run(&s, &mut w, RunOptions::default());
+    w.rows
+}
+
+impl HoverLawsFigure {
+    /// Flies `scenario` with both laws over the window that starts [`WINDOW_OFFSET_S`] after
+    /// `hover_start_s` (the run's `metrics.chattering.hover.t_start_s`).
+    pub fn fly(scenario: &Scenario, hover_start_s: f64) -> Self {
+        let t0 = hover_start_s + WINDOW_OFFSET_S;
+        let t1 = t0 + WINDOW_S;
+        let (paper, aware) = rayon::join(
+            || fly(scenario, AttitudeLaw::Paper, t0, t1),
+            || fly(scenario, AttitudeLaw::ActuatorAware, t0, t1),
+        );
+        Self {
+            scenario: scenario.name.clone(),
+            paper,
+            aware,
+        }
+    }
+
+    /// Title, as in the report.
+    pub const TITLE: &'static str =
+        "Figure 8. Hover, 1 s: U2 and roll, paper's law against actuator-aware";
+}
+
+impl Figure for HoverLawsFigure {
+    fn stem(&self) -> &'static str {
+        "fig8_hover_laws"
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let area = chart::titled(root, &format!("{} — {}", Self::TITLE, self.scenario))?;
+        let (plot, legend) = area.split_horizontally(area.dim_in_pixel().0 - 260);
+        let panels = plot.split_evenly((2, 1));
+        let paper_color = RGBColor(200, 40, 40);
+        let aware_color = RGBColor(30, 90, 200);
+        type Pick = fn(&(f64, f64, f64)) -> f64;
+        let picks: [(&str, Pick); 2] = [
+            ("U2 (roll torque) [N·m]", |r| r.1),
+            ("roll φ [deg]", |r| r.2.to_degrees()),
+        ];
+        for (k, (panel, (desc, pick))) in panels.iter().zip(picks).enumerate() {
+            let all = self.paper.iter().chain(&self.aware);
+            let (x0, x1) = chart::padded_range(all.clone().map(|r| r.0), 0.0);
+            let (y0, y1) = chart::padded_range(all.map(pick), 0.1);
+            let mut c = ChartBuilder::on(panel)
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(80)
+                .build_cartesian_2d(x0..x1, y0..y1)?;
+            let axes = chart::Axes {
+                x_desc: (k == 1).then_some("t [s]"),
+                y_desc: desc,
+                label_px: 14,
+                desc_px: 16,
+            };
+            chart::draw_mesh(&mut c, axes, |_| {})?;
+            c.draw_series(LineSeries::new(
+                self.paper.iter().map(|r| (r.0, pick(r))),
+                paper_color.stroke_width(2),
+            ))?;
+            c.draw_series(LineSeries::new(
+                self.aware.iter().map(|r| (r.0, pick(r))),
+                aware_color.stroke_width(2),
+            ))?;
+        }
+        let font = ("sans-serif", 14).into_font();
+        for (i, (label, color)) in [
+            ("paper's law (eq. 17)", paper_color),
+            ("actuator-aware (default)", aware_color),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let y = 18 + 22 * i as i32;
+            legend.draw(&PathElement::new([(6, y), (34, y)], color.stroke_width(2)))?;
+            legend.draw(&Text::new(label, (42, y - 8), font.clone()))?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_law_swings_and_the_default_does_not() {
+        let s = Scenario::forest_fire();
+        let f = HoverLawsFigure::fly(&s, 33.125);
+        assert!(f.paper.len() > 900 && f.aware.len() > 900);
+        let swing = |rows: &[(f64, f64, f64)]| {
+            let (lo, hi) = rows
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+                    (a.min(r.1), b.max(r.1))
+                });
+            hi - lo
+        };
+        assert!(
+            swing(&f.paper) > 5.0 * swing(&f.aware),
+            "U2 swing: paper {} N m, actuator-aware {} N m",
+            swing(&f.paper),
+            swing(&f.aware)
+        );
+        let svg = chart::render_svg(&f).unwrap();
+        assert!(svg.contains("actuator-aware (default)"));
+    }
+}
