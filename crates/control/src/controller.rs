@@ -136,6 +136,11 @@ impl Controller {
     /// every update.
     pub fn set_config(&mut self, config: ControllerConfig) -> Result<(), ConfigError> {
         config.validate()?;
+        if config.law != self.config.law {
+            // A change of law in flight: the new law's integrators are preloaded at the next
+            // update, as at a mode switch.
+            self.pending_activation = true;
+        }
         self.config = config;
         self.stack.configure(&self.config);
         self.configured = true;

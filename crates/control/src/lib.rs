@@ -14,6 +14,8 @@
 //!   (eq. 23–29), altitude (eq. 19–22) or manual thrust (eq. 18), attitude (eq. 9–17, always
 //!   running), then the [`mixer`].
 //! - [`sta`]: the super-twisting primitive (eq. 17, and its sigmoid variant eq. 21–22).
+//! - [`pid`]: a PX4-style cascaded PID the stack runs in place of the paper's laws with
+//!   `law = "pid"`, for comparison.
 //!
 //! Conventions (frames, rotor numbering, signs) are in `docs/conventions.md` of the repository.
 #![no_std]
@@ -32,6 +34,7 @@ pub mod modes;
 pub mod motor_lead;
 pub mod nav;
 pub mod params;
+pub mod pid;
 pub mod setpoint;
 pub mod sta;
 pub mod stack;
@@ -42,7 +45,9 @@ pub use controller::{Command, Controller, Inputs};
 pub use estimate::{Estimate, Sticks};
 pub use mission::{ItemKind, MissionError, MissionItem, YawSetting, MAX_MISSION_ITEMS};
 pub use mode::{FlightMode, ModeReason};
-pub use params::{AttitudeLaw, ConfigError, ControllerConfig, Gains, Limits, NominalParams};
+pub use params::{
+    AttitudeLaw, ConfigError, ControlLaw, ControllerConfig, Gains, Limits, NominalParams, PidGains,
+};
 pub use setpoint::{AxisRef, HorizontalSetpoint, Setpoint, VerticalSetpoint};
 pub use telemetry::{Event, Events, Telemetry};
 

@@ -9,6 +9,7 @@ use core::fmt;
 use crate::Real;
 
 pub use crate::motor_lead::AttitudeLaw;
+pub use crate::pid::{ControlLaw, PidGains};
 
 /// The controller's nominal vehicle parameters. Defaults are the paper's Table I.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -197,6 +198,12 @@ pub struct ControllerConfig {
     /// Which attitude law runs: the paper's explicit STA, or the STA with the nominal motor
     /// model taken into account (`attitude_law = "paper" | "actuator_aware"`).
     pub attitude_law: AttitudeLaw,
+    /// Which control law the stack runs: the paper's super-twisting laws, the default, or the
+    /// PX4-style cascaded PID (`law = "sta" | "pid"`).
+    pub law: ControlLaw,
+    /// Gains and limits of the PID law (`[controller.pid]`, PX4's defaults), used when `law` is
+    /// `pid`.
+    pub pid: PidGains,
 }
 
 impl ControllerConfig {
@@ -207,6 +214,8 @@ impl ControllerConfig {
         gains: Gains::DEFAULT,
         limits: Limits::DEFAULT,
         attitude_law: AttitudeLaw::DEFAULT,
+        law: ControlLaw::DEFAULT,
+        pid: PidGains::DEFAULT,
     };
 }
 
@@ -301,7 +310,7 @@ impl fmt::Display for Expected {
 /// ([`ConfigError::path`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConfigError {
-    /// `nominal`, `gains` or `limits`.
+    /// `nominal`, `gains`, `limits` or `pid`.
     pub section: &'static str,
     /// The field within the section (`lambda`, `tilt_max_rad`, ...).
     pub field: &'static str,
@@ -508,7 +517,7 @@ impl Limits {
 }
 
 impl ControllerConfig {
-    /// Checks the nominal parameters, the gains and the limits, in that order, and returns the
+    /// Checks the nominal parameters, the gains, the limits and the PID gains, in that order, and returns the
     /// first value out of range. The one source of the configuration's ranges: the scenario
     /// file, the ground station's parameter protocol and [`crate::Controller::set_config`] all
     /// call it. The ranges keep every value finite and of the sign the laws need (no division
@@ -517,7 +526,8 @@ impl ControllerConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.vehicle.validate()?;
         self.gains.validate()?;
-        self.limits.validate()
+        self.limits.validate()?;
+        self.pid.validate()
     }
 }
 

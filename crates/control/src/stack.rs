@@ -37,6 +37,14 @@
 //!   pinned by the sim crate's acceptance tests). What is not fed forward is left to the STA.
 //! - Yaw: ψ̇_r and ψ̈_r come from the setpoint.
 //!
+//! # The PID law
+//! With `law = "pid"` ([`crate::ControlLaw::Pid`]) the stack runs [`crate::pid::PidStack`] in place
+//! of steps 1–3, 5 and 6 on the same setpoint, with the same mixer (step 4), and its
+//! [`ControlStack::preload_for_continuity`] preloads the PID's integrators instead. The STA
+//! states are then left at rest. [`StackOutput`] has the same fields for both laws; the PID
+//! fills σ, the integrals, the known parts and the virtual controls with its analogues
+//! ([`crate::pid`], # Telemetry).
+//!
 //! # dt
 //! A `dt` that is not positive and finite runs the laws but advances no integral or filter.
 //!
@@ -52,7 +60,8 @@ use crate::{
     math::{valid_dt, Trig},
     mixer::Mixer,
     motor_lead::{AttitudeLaw, MotorLead},
-    params::{ControllerConfig, Gains},
+    params::{ControlLaw, ControllerConfig, Gains},
+    pid::PidStack,
     setpoint::{HorizontalSetpoint, Setpoint, VerticalSetpoint},
     sta::{Saturation, SuperTwisting, Switching},
     Real, Vec3,
@@ -81,6 +90,10 @@ use channel::{PITCH, ROLL, X, Y, YAW, Z};
 pub const REF_RATE_FILTER_TAU_S: Real = 0.02;
 
 /// What one stack update produced.
+///
+/// Under `law = "pid"`, `sigma`, `sta_integral`, `known` and `virtual_control` hold the PID's
+/// analogues in the same units: velocity and body-rate errors, velocity and rate integrators,
+/// feed-forwards, and the acceleration and angular-acceleration commands ([`crate::pid`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StackOutput {
     /// Rotor-speed commands ω_1..ω_4, rad/s, within [ω_min, ω_max].
@@ -186,6 +199,7 @@ pub struct ControlStack {
     last: StackOutput,
     last_saturation: [Saturation; 6],
     lead: MotorLead,
+    pid: PidStack,
 }
 
 impl Default for ControlStack {
@@ -217,6 +231,7 @@ impl ControlStack {
             last: StackOutput::ZERO,
             last_saturation: [Saturation::None; 6],
             lead: MotorLead::NEW,
+            pid: PidStack::default(),
         }
     }
 
@@ -239,6 +254,7 @@ impl ControlStack {
         last: StackOutput::ZERO,
         last_saturation: [Saturation::None; 6],
         lead: MotorLead::NEW,
+        pid: PidStack::UNCONFIGURED,
     };
 
     /// Zeroes the integrals and filters; the last output becomes [`StackOutput::ZERO`] (no rotor
@@ -252,6 +268,7 @@ impl ControlStack {
         self.last = StackOutput::ZERO;
         self.last_saturation = [Saturation::None; 6];
         self.lead.reset();
+        self.pid.reset();
     }
 
     /// Pushes the configuration in: the STA gains, the mixer of the nominal parameters and the
@@ -266,6 +283,7 @@ impl ControlStack {
         }
         self.mixer = Mixer::new(&cfg.vehicle);
         self.tilt = position::TiltLimit::of(&cfg.limits);
+        self.pid.configure(cfg);
     }
 
     /// The output of the last [`Self::update`].
@@ -276,6 +294,11 @@ impl ControlStack {
     /// Per-channel saturation [x, y, z, φ, θ, ψ] seen by the STA anti-windup at the last update.
     pub fn last_saturation(&self) -> [Saturation; 6] {
         self.last_saturation
+    }
+
+    /// The PID law's state (integrators, torque scale), used with `law = "pid"`.
+    pub fn pid(&self) -> &PidStack {
+        &self.pid
     }
 
     /// The STA of `channel` (see [`channel`]), e.g. to read its gains. Panics if `channel ≥ 6`.
@@ -293,6 +316,13 @@ impl ControlStack {
         sp: &Setpoint,
         dt: Real,
     ) -> &StackOutput {
+        if cfg.law == ControlLaw::Pid {
+            self.last = self.pid.update(cfg, &self.mixer, est, sp, dt);
+            if valid_dt(dt) {
+                self.last_dt = dt;
+            }
+            return &self.last;
+        }
         let e = self.evaluate(cfg, est, sp, dt);
         let mix = self.mixer.mix(e.u_cmd);
         let rotor_speed_cmd = match cfg.attitude_law {
@@ -363,6 +393,10 @@ impl ControlStack {
         est: &Estimate,
         sp: &Setpoint,
     ) {
+        if cfg.law == ControlLaw::Pid {
+            self.pid.preload(cfg, est, sp, &self.last, self.last_dt);
+            return;
+        }
         let (p, lim, g) = (&cfg.vehicle, &cfg.limits, &cfg.gains);
         let dt = self.last_dt;
         let target = self.last.u_cmd;

@@ -118,7 +118,12 @@ pub struct Sim {
 impl Sim {
     /// Plant at rest at `pos`, controller armed in `mode` (default configuration).
     pub fn new(mode: FlightMode, pos: Vec3) -> Self {
-        let mut ctl = Controller::new(ControllerConfig::default(), mode);
+        Self::with_config(mode, pos, ControllerConfig::default())
+    }
+
+    /// Plant at rest at `pos`, controller armed in `mode` with configuration `cfg`.
+    pub fn with_config(mode: FlightMode, pos: Vec3, cfg: ControllerConfig) -> Self {
+        let mut ctl = Controller::new(cfg, mode);
         ctl.arm();
         Self {
             ctl,
