@@ -16,7 +16,8 @@
 //! - [`link`]: the MAVLink 2 vehicle endpoint and `supertwist link` ([`link::session`]);
 //! - [`ulog`]: PX4 ULog `log.ulg` for Flight Review, PlotJuggler and pyulog;
 //! - [`campaign`]: `supertwist campaign` and `campaign merge` (Monte-Carlo campaigns);
-//! - [`pil`]: `supertwist pil`, processor in the loop on an emulated STM32F405.
+//! - [`pil`]: `supertwist pil`, processor in the loop on an emulated STM32F405;
+//! - [`compare`]: `supertwist compare`, the scenario flown by each control law side by side.
 //!
 //! [`frames`] (ENU ↔ NED, geodetic ↔ local) and [`mission_file`] (`.plan`, `QGC WPL 110`) live in
 //! the sim crate, so that a scenario's `mission.file` can be read there; they are re-exported
@@ -28,6 +29,7 @@
 pub mod campaign;
 pub mod chart;
 pub mod check_gains;
+pub mod compare;
 pub mod figures;
 pub mod link;
 pub mod output;

@@ -130,6 +130,50 @@ enum Command {
         Builds nothing: build the firmware and the twin first (README, Embedded)."
     )]
     Pil(PilCmd),
+    /// Fly a scenario once per control law (`--laws sta,pid`) and compare them side by side;
+    /// with --runs N, also the same campaign draws per law (paired runs).
+    #[command(
+        long_about = "Fly a scenario (default: the built-in forest-fire mission) once per \
+        control law, with only [controller] law changed, and write into the output directory \
+        (default out/<name>-compare/):\n  \
+        compare.json      per law the flight's metrics and, with --runs, its campaign summary; \
+        the pairing\n  \
+        compare.csv       the table: one row per metric, one column per law\n  \
+        compare_runs.csv  with --runs: the paired runs, one row per run index\n  \
+        cmp_fig1, cmp_fig4, cmp_fig5, cmp_fig6  the paper's Figures 1, 4, 5, 6 with the laws \
+        overlaid; cmp_campaign with --runs (.svg and .png)\n  \
+        report.html       the table and the figures on one page\n\n\
+        With --runs N, run i of every law is campaign variant (S, i) of the scenario: the same \
+        seed, plant, wind and schedule for every law. The table is printed on the terminal. \
+        Exit code 3 when a law's single flight did not complete."
+    )]
+    Compare(CompareCmd),
+}
+
+#[derive(Args, Debug)]
+struct CompareCmd {
+    /// Scenario file (TOML). Default: the built-in forest-fire mission.
+    scenario: Option<PathBuf>,
+    /// The control laws to compare, comma-separated, in order.
+    #[arg(long, value_name = "LAW,..", default_value = "sta,pid",
+          value_parser = supertwist_cli::compare::parse_laws)]
+    laws: std::vec::Vec<supertwist_control::ControlLaw>,
+    /// Also run N campaign variants per law (the scenario's [campaign] section), paired.
+    #[arg(long, short = 'n', value_name = "N",
+          value_parser = clap::value_parser!(u64).range(1..=supertwist_sim::campaign::MAX_RUNS))]
+    runs: Option<u64>,
+    /// Campaign seed S. Default: the scenario's campaign.seed (0).
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Worker threads of the campaigns. Default: one per core.
+    #[arg(long, short, value_name = "J", value_parser = clap::value_parser!(u64).range(1..=4096))]
+    jobs: Option<u64>,
+    /// Output directory. Default: out/<name>-compare/.
+    #[arg(long, short, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Write into a non-empty directory that supertwist did not create.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Args, Debug)]
@@ -389,6 +433,7 @@ fn main() -> ExitCode {
         Command::Link(c) => cmd_link(c),
         Command::Campaign(c) => cmd_campaign(c),
         Command::Pil(c) => cmd_pil(c),
+        Command::Compare(c) => cmd_compare(c),
     };
     match r {
         Ok(code) => code,
@@ -397,6 +442,35 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn cmd_compare(c: CompareCmd) -> Result<ExitCode> {
+    let loaded = load_scenario(c.scenario.as_deref())?;
+    let args = supertwist_cli::compare::CompareArgs {
+        laws: c.laws,
+        runs: c.runs,
+        seed: c.seed,
+        jobs: c.jobs.map(|j| j as usize),
+        out: c.out,
+        force: c.force,
+    };
+    let outcome = supertwist_cli::compare::compare(&loaded, c.scenario.is_some(), &args)?;
+    print!("{}", outcome.table);
+    println!(
+        "{}: compared {}; report: {}",
+        loaded.scenario.name,
+        args.laws
+            .iter()
+            .map(|l| l.name())
+            .collect::<Vec<_>>()
+            .join(", "),
+        outcome.out_dir.join("report.html").display()
+    );
+    Ok(if outcome.all_completed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_FLIGHT_FAILED)
+    })
 }
 
 fn cmd_pil(c: PilCmd) -> Result<ExitCode> {

@@ -610,7 +610,11 @@ mod tests {
             );
         }
         // f32: the finite difference of 2 mm steps at 9 m keeps about 3 digits.
-        let tol = if core::mem::size_of::<Real>() == 4 { 2e-2 } else { 1e-6 };
+        let tol = if core::mem::size_of::<Real>() == 4 {
+            2e-2
+        } else {
+            1e-6
+        };
         assert!((d.value.x - 2.0).abs() < tol, "{}", d.value.x);
     }
 }
