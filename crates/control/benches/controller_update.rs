@@ -33,7 +33,15 @@ fn inputs() -> Inputs {
 }
 
 fn run(bencher: Bencher, mode: FlightMode) {
-    let mut ctl = Controller::new(ControllerConfig::default(), mode);
+    run_law(bencher, mode, supertwist_control::ControlLaw::Sta);
+}
+
+fn run_law(bencher: Bencher, mode: FlightMode, law: supertwist_control::ControlLaw) {
+    let cfg = ControllerConfig {
+        law,
+        ..ControllerConfig::default()
+    };
+    let mut ctl = Controller::new(cfg, mode);
     let items: Vec<MissionItem> = (0..MAX_MISSION_ITEMS)
         .map(|i| {
             let x = if i % 2 == 0 { 40.0 } else { 0.0 };
@@ -86,6 +94,63 @@ fn altitude(bencher: Bencher) {
 #[divan::bench(sample_count = 200, sample_size = 1000)]
 fn manual(bencher: Bencher) {
     run(bencher, FlightMode::Manual);
+}
+
+/// The PID law (`law = "pid"`): one full controller update in autonomous, beside the STA's
+/// `autonomous`.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn pid_autonomous(bencher: Bencher) {
+    run_law(
+        bencher,
+        FlightMode::Autonomous,
+        supertwist_control::ControlLaw::Pid,
+    );
+}
+
+/// The PID law in GPS fixed, beside the STA's `gps_fixed`.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn pid_gps_fixed(bencher: Bencher) {
+    run_law(
+        bencher,
+        FlightMode::GpsFixed,
+        supertwist_control::ControlLaw::Pid,
+    );
+}
+
+/// The PID law in manual, beside the STA's `manual`.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn pid_manual(bencher: Bencher) {
+    run_law(
+        bencher,
+        FlightMode::Manual,
+        supertwist_control::ControlLaw::Pid,
+    );
+}
+
+/// The shared stack alone under the PID law, on the setpoint of `stack_only`.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn pid_stack_only(bencher: Bencher) {
+    use supertwist_control::{
+        stack::ControlStack, AxisRef, ControlLaw, HorizontalSetpoint, Setpoint, VerticalSetpoint,
+    };
+    let cfg = ControllerConfig {
+        law: ControlLaw::Pid,
+        ..ControllerConfig::default()
+    };
+    let mut stack = ControlStack::new();
+    stack.configure(&cfg);
+    let est = inputs().estimate;
+    let sp = Setpoint {
+        horizontal: HorizontalSetpoint::Position {
+            x: AxisRef::hold(0.1),
+            y: AxisRef::hold(-0.1),
+        },
+        vertical: VerticalSetpoint::Altitude(AxisRef::hold(10.1)),
+        yaw: AxisRef::hold(0.1),
+    };
+    bencher.bench_local(|| {
+        black_box(stack.update(&cfg, black_box(&est), black_box(&sp), 0.001));
+    });
 }
 
 /// The shared stack alone (laws + mixer) on a GPS-fixed-like setpoint, for attribution.

@@ -4,8 +4,10 @@
 //!
 //! Names follow PX4's style (upper case, ≤ 16 characters, a group prefix): `STA_LAM_<ch>`,
 //! `STA_ALP_<ch>`, `STA_K_<ch>`, `STA_EPS_<ch>` with `<ch>` one of X, Y, Z, ROLL, PITCH, YAW;
-//! `LIM_*` for [`supertwist_control::Limits`]. Angles are shown in degrees (as PX4's
-//! `MPC_TILTMAX_AIR`), everything else in SI units. Values are `float` (MAV_PARAM_TYPE_REAL32).
+//! `LIM_*` for [`supertwist_control::Limits`]; the PID law's gains (`[controller.pid]`) under
+//! PX4's own names (`MPC_XY_P`, `MC_ROLLRATE_P`, ...). Angles are shown in degrees (as PX4's
+//! `MPC_TILTMAX_AIR`), the PID's rate gains in PX4's normalised torque, everything else in SI
+//! units. Values are `float` (MAV_PARAM_TYPE_REAL32).
 //!
 //! A value is accepted when the configuration with it passes
 //! [`ControllerConfig::validate`], the control crate's one statement of the ranges (the same the
@@ -60,6 +62,27 @@ macro_rules! limit {
             doc: $doc,
             get: |c| c.limits.$field as f64 * $scale,
             set: |c, v| c.limits.$field = (v / $scale) as Real,
+        }
+    };
+}
+
+/// A field of the PID law's gains (`[controller.pid]`), scalar or one element of an array,
+/// shown in `$scale` times its unit.
+macro_rules! pid {
+    ($name:literal, $field:ident, $doc:literal) => {
+        ParamSpec {
+            name: $name,
+            doc: $doc,
+            get: |c| c.pid.$field as f64,
+            set: |c, v| c.pid.$field = v as Real,
+        }
+    };
+    ($name:literal, $field:ident [$i:literal], $scale:expr, $doc:literal) => {
+        ParamSpec {
+            name: $name,
+            doc: $doc,
+            get: |c| c.pid.$field[$i] as f64 * $scale,
+            set: |c, v| c.pid.$field[$i] = (v / $scale) as Real,
         }
     };
 }
@@ -143,6 +166,166 @@ pub const PARAMS: &[ParamSpec] = &[
         1.0,
         "waypoint acceptance radius, m"
     ),
+    // The PID law ([controller.pid], used with law = "pid"), under PX4's own names and units.
+    pid!("MPC_XY_P", xy_p, "PID: horizontal position P gain, (m/s)/m"),
+    pid!("MPC_Z_P", z_p, "PID: vertical position P gain, (m/s)/m"),
+    pid!(
+        "MPC_XY_VEL_P_ACC",
+        xy_vel_p,
+        "PID: horizontal velocity P gain, (m/s²)/(m/s)"
+    ),
+    pid!(
+        "MPC_XY_VEL_I_ACC",
+        xy_vel_i,
+        "PID: horizontal velocity I gain, (m/s²)/m"
+    ),
+    pid!(
+        "MPC_XY_VEL_D_ACC",
+        xy_vel_d,
+        "PID: horizontal velocity D gain"
+    ),
+    pid!(
+        "MPC_Z_VEL_P_ACC",
+        z_vel_p,
+        "PID: vertical velocity P gain, (m/s²)/(m/s)"
+    ),
+    pid!(
+        "MPC_Z_VEL_I_ACC",
+        z_vel_i,
+        "PID: vertical velocity I gain, (m/s²)/m"
+    ),
+    pid!("MPC_Z_VEL_D_ACC", z_vel_d, "PID: vertical velocity D gain"),
+    pid!(
+        "MPC_XY_VEL_MAX",
+        xy_vel_max_mps,
+        "PID: largest horizontal velocity, m/s"
+    ),
+    pid!(
+        "MPC_VELD_LP",
+        vel_deriv_cutoff_hz,
+        "PID: velocity-derivative low pass, Hz"
+    ),
+    pid!(
+        "MPC_THR_MIN",
+        thr_min,
+        "PID: smallest collective thrust, fraction of full"
+    ),
+    pid!(
+        "MPC_THR_MAX",
+        thr_max,
+        "PID: largest collective thrust, fraction of full"
+    ),
+    pid!(
+        "MPC_THR_XY_MARG",
+        thr_xy_margin,
+        "PID: horizontal thrust margin, fraction of full"
+    ),
+    pid!(
+        "MC_ROLL_P",
+        att_p[0],
+        1.0,
+        "PID: roll attitude P gain, (rad/s)/rad"
+    ),
+    pid!(
+        "MC_PITCH_P",
+        att_p[1],
+        1.0,
+        "PID: pitch attitude P gain, (rad/s)/rad"
+    ),
+    pid!(
+        "MC_YAW_P",
+        att_p[2],
+        1.0,
+        "PID: yaw attitude P gain, (rad/s)/rad"
+    ),
+    pid!(
+        "MC_YAW_WEIGHT",
+        yaw_weight,
+        "PID: yaw weight in the attitude error, (0, 1]"
+    ),
+    pid!(
+        "MC_ROLLRATE_MAX",
+        rate_max_rads[0],
+        DEG,
+        "PID: largest roll rate, deg/s"
+    ),
+    pid!(
+        "MC_PITCHRATE_MAX",
+        rate_max_rads[1],
+        DEG,
+        "PID: largest pitch rate, deg/s"
+    ),
+    pid!(
+        "MC_YAWRATE_MAX",
+        rate_max_rads[2],
+        DEG,
+        "PID: largest yaw rate, deg/s"
+    ),
+    pid!(
+        "MC_ROLLRATE_P",
+        rate_p[0],
+        1.0,
+        "PID: roll-rate P gain, normalised torque per rad/s"
+    ),
+    pid!("MC_ROLLRATE_I", rate_i[0], 1.0, "PID: roll-rate I gain"),
+    pid!("MC_ROLLRATE_D", rate_d[0], 1.0, "PID: roll-rate D gain"),
+    pid!(
+        "MC_ROLLRATE_FF",
+        rate_ff[0],
+        1.0,
+        "PID: roll-rate feed-forward"
+    ),
+    pid!(
+        "MC_RR_INT_LIM",
+        rate_int_limit[0],
+        1.0,
+        "PID: roll-rate integrator limit"
+    ),
+    pid!(
+        "MC_PITCHRATE_P",
+        rate_p[1],
+        1.0,
+        "PID: pitch-rate P gain, normalised torque per rad/s"
+    ),
+    pid!("MC_PITCHRATE_I", rate_i[1], 1.0, "PID: pitch-rate I gain"),
+    pid!("MC_PITCHRATE_D", rate_d[1], 1.0, "PID: pitch-rate D gain"),
+    pid!(
+        "MC_PITCHRATE_FF",
+        rate_ff[1],
+        1.0,
+        "PID: pitch-rate feed-forward"
+    ),
+    pid!(
+        "MC_PR_INT_LIM",
+        rate_int_limit[1],
+        1.0,
+        "PID: pitch-rate integrator limit"
+    ),
+    pid!(
+        "MC_YAWRATE_P",
+        rate_p[2],
+        1.0,
+        "PID: yaw-rate P gain, normalised torque per rad/s"
+    ),
+    pid!("MC_YAWRATE_I", rate_i[2], 1.0, "PID: yaw-rate I gain"),
+    pid!("MC_YAWRATE_D", rate_d[2], 1.0, "PID: yaw-rate D gain"),
+    pid!(
+        "MC_YAWRATE_FF",
+        rate_ff[2],
+        1.0,
+        "PID: yaw-rate feed-forward"
+    ),
+    pid!(
+        "MC_YR_INT_LIM",
+        rate_int_limit[2],
+        1.0,
+        "PID: yaw-rate integrator limit"
+    ),
+    pid!(
+        "IMU_DGYRO_CUTOFF",
+        rate_deriv_cutoff_hz,
+        "PID: body-rate-derivative low pass, Hz"
+    ),
 ];
 
 /// The index and spec of a parameter by name (exact, case-sensitive as MAVLink).
@@ -225,6 +408,24 @@ mod tests {
         assert!(set(&mut cfg, "sta_lam_z", 1.0).is_err());
         assert!(set(&mut cfg, "NOPE", 1.0).unwrap_err().contains("unknown"));
         assert_eq!(cfg, ControllerConfig::default());
+    }
+
+    #[test]
+    fn pid_gains_go_by_their_px4_names_and_units() {
+        let mut cfg = ControllerConfig::default();
+        assert_eq!(set(&mut cfg, "MC_ROLLRATE_P", 0.12), Ok(0.12));
+        assert_eq!(cfg.pid.rate_p[0], 0.12f32 as Real);
+        assert_eq!(set(&mut cfg, "MPC_XY_VEL_P_ACC", 2.5), Ok(2.5));
+        assert_eq!(cfg.pid.xy_vel_p, 2.5);
+        // PX4 shows rate limits in deg/s.
+        let (_, spec) = find("MC_YAWRATE_MAX").unwrap();
+        assert!((spec.get(&ControllerConfig::default()) - 200.0).abs() < 1e-3);
+        let e = set(&mut cfg, "MC_YAW_WEIGHT", 1.5).unwrap_err();
+        assert!(e.contains("pid.yaw_weight"), "{e}");
+        assert_eq!(
+            cfg.pid.yaw_weight,
+            ControllerConfig::default().pid.yaw_weight
+        );
     }
 
     #[test]
