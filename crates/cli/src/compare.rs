@@ -102,7 +102,7 @@ impl LogSink for EffortSink {
             self.effort_ns += (row.t - t0) * row.f.iter().sum::<f64>();
         }
         self.last_t = Some(row.t);
-        if self.n % FIGURE_EVERY == 0 {
+        if self.n.is_multiple_of(FIGURE_EVERY) {
             self.rows.push(*row);
         }
         self.n += 1;
@@ -399,7 +399,7 @@ pub fn table(flights: &[Flight], campaigns: &[LawCampaign]) -> Vec<TableRow> {
 pub fn fmt_value(v: Option<f64>) -> String {
     match v {
         None => "—".into(),
-        Some(x) if x == 0.0 => "0".into(),
+        Some(0.0) => "0".into(),
         Some(x) if x.fract() == 0.0 && x.abs() < 1e5 => format!("{x:.0}"),
         Some(x) if x.abs() >= 1e-3 && x.abs() < 1e5 => {
             let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;

@@ -82,14 +82,12 @@ const U_JUMP_BOUND: [f64; 4] = [0.01, 2e-3, 2e-3, 5e-4];
 fn every_switch_is_bumpless_and_forces_stay_within_the_limit() {
     let m = &flight().metrics;
     for s in &m.switches {
-        for i in 0..4 {
+        for (i, (jump, bound)) in s.u_jump.iter().zip(U_JUMP_BOUND).enumerate() {
             assert!(
-                s.u_jump[i] <= U_JUMP_BOUND[i],
-                "switch at {} s: |dU{}| = {:.2e} > {:.1e}",
+                *jump <= bound,
+                "switch at {} s: |dU{}| = {jump:.2e} > {bound:.1e}",
                 s.t_s,
                 i + 1,
-                s.u_jump[i],
-                U_JUMP_BOUND[i]
             );
         }
     }

@@ -121,12 +121,17 @@ where
     Ok(())
 }
 
+/// A column of the log rows.
+type Column = fn(&LogRow) -> f64;
+/// One time panel: its axis description, the value and, optionally, its reference.
+type Panel<'a> = (&'a str, Column, Option<Column>);
+
 /// Panels of one quantity per row: for each law, the value (solid) and, when `reference` is
 /// given, its reference (dashed).
 fn time_panels<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     input: &CompareFigureInput,
-    panels: &[(&str, fn(&LogRow) -> f64, Option<fn(&LogRow) -> f64>)],
+    panels: &[Panel],
 ) -> DrawResult
 where
     DB::ErrorType: 'static,

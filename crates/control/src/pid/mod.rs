@@ -171,9 +171,8 @@ pub fn constrain_xy(v0: [Real; 2], v1: [Real; 2], max: Real) -> [Real; 2] {
     let n0 = norm(v0);
     if norm(sum) <= max {
         sum
-    } else if n0 >= max {
-        [v0[0] / n0 * max, v0[1] / n0 * max]
-    } else if norm([v1[0] - v0[0], v1[1] - v0[1]]) < 0.001 {
+    } else if n0 >= max || norm([v1[0] - v0[0], v1[1] - v0[1]]) < 0.001 {
+        // The position part alone reaches the limit, or the two are the same vector.
         [v0[0] / n0 * max, v0[1] / n0 * max]
     } else if n0 < 0.001 {
         let n1 = norm(v1);
@@ -249,11 +248,11 @@ impl PidStack {
         let mix = mixer.mix(e.u_cmd);
         let ok = valid_dt(dt);
         let ki = [g.xy_vel_i, g.xy_vel_i, g.z_vel_i];
-        for i in 0..3 {
+        for (i, ki) in ki.into_iter().enumerate() {
             if !e.active[i] {
                 self.vel_int[i] = 0.0;
             } else if ok {
-                let next = self.vel_int[i] + e.int_err[i] * ki[i] * dt;
+                let next = self.vel_int[i] + e.int_err[i] * ki * dt;
                 if next.is_finite() {
                     self.vel_int[i] = next;
                 }
@@ -567,8 +566,10 @@ mod tests {
 
     #[test]
     fn hover_on_the_setpoint_gives_weight_and_no_torque() {
-        let mut cfg = ControllerConfig::default();
-        cfg.law = ControlLaw::Pid;
+        let cfg = ControllerConfig {
+            law: ControlLaw::Pid,
+            ..ControllerConfig::default()
+        };
         let mut pid = PidStack::default();
         let mixer = Mixer::new(&cfg.vehicle);
         let est = Estimate {
