@@ -141,3 +141,40 @@ fn u_is_continuous_at_every_kind_of_switch_under_the_pid() {
         "no switch needed the preload: {naive_worst:?}"
     );
 }
+
+/// A change of law in flight (`Controller::set_config` with another `law`, STA → PID and back)
+/// is bumpless too: the new law's integrators are preloaded at the next update.
+#[test]
+fn a_change_of_law_in_flight_is_bumpless() {
+    let mut sim = Sim::new(FlightMode::GpsFixed, Vec3::new(0.0, 0.0, 10.0));
+    sim.ctl.set_mission(&mission()).unwrap();
+    sim.run(1.0, |_, _| {});
+    assert_eq!(
+        sim.step(Some(FlightMode::Autonomous)).telemetry.mode,
+        FlightMode::Autonomous
+    );
+    sim.run(4.0, |_, _| {});
+    assert!(sim.plant.vel.norm() > 0.3, "flying a leg");
+    for law in [ControlLaw::Pid, ControlLaw::Sta] {
+        let prev = sim.last.unwrap().telemetry.u_cmd;
+        let cfg = ControllerConfig {
+            law,
+            ..*sim.ctl.config()
+        };
+        sim.ctl.set_config(cfg).unwrap();
+        let u = sim.step(None).telemetry.u_cmd;
+        let jump = diff(&u, &prev);
+        for i in 0..4 {
+            assert!(
+                jump[i] <= JUMP_BOUND[i],
+                "to {}: |dU{}| = {:.3e} > {:.1e}",
+                law.name(),
+                i + 1,
+                jump[i],
+                JUMP_BOUND[i]
+            );
+        }
+        assert_eq!(sim.ctl.mode(), FlightMode::Autonomous);
+        sim.run(2.0, |_, _| {});
+    }
+}
