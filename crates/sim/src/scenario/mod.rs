@@ -6,7 +6,7 @@
 //! |---|---|---|
 //! | `name` | string | the scenario's name, used for the output folder |
 //! | `[vehicle]` | [`Params`](supertwist_model::Params) | the plant's true parameters (Table I by default) |
-//! | `[controller.nominal]`, `[controller.gains]`, `[controller.limits]` | [`ControllerConfig`](supertwist_control::ControllerConfig) | the controller's configuration (the control crate's type, read with its `serde` feature) |
+//! | `[controller.nominal]`, `[controller.gains]`, `[controller.limits]`, `[controller.pid]`, `[controller] law` | [`ControllerConfig`](supertwist_control::ControllerConfig) | the controller's configuration (the control crate's type, read with its `serde` feature) |
 //! | `[sim]` | [`SimSection`] | step, duration, integrator, dynamics, seed, initial state |
 //! | `[mission]`, `[[mission.items]]` | [`MissionSection`] | home point and the autonomous mission |
 //! | `[[modes]]` | [`ModeRequest`](crate::schedule::ModeRequest) | the switching signal ρ(t) |
