@@ -612,6 +612,17 @@ fn pil_json(s: &Stats, m: &mut Measured, flight_wall_s: f64, steps: u64, elf: &P
 /// `supertwist pil`: starts QEMU with the firmware and the host twin, flies the scenario in
 /// lock step, and writes the outputs of `supertwist run` plus `pil` in summary.json.
 pub fn pil(loaded: &LoadedScenario, args: &PilArgs) -> Result<RunOutcome> {
+    // The Config frame carries the STA's configuration only (`config_index`): a PID scenario
+    // would silently fly the STA on the firmware.
+    let law = loaded.scenario.controller.law;
+    if law != supertwist_control::ControlLaw::Sta {
+        bail!(
+            "{}: field `controller.law` = \"{}\": supertwist pil flies the paper's laws only \
+             (law = \"sta\"); the PIL protocol does not carry the PID's gains",
+            loaded.origin,
+            law.name()
+        );
+    }
     let elf = firmware_path(args.firmware.as_deref())?;
     let twin_path = host_f32_path(args.host_f32.as_deref())?;
     let mut qemu = Command::new(&args.qemu);
