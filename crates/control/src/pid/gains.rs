@@ -49,7 +49,7 @@ pub struct PidGains {
     /// Largest horizontal velocity setpoint, m/s. PX4 `MPC_XY_VEL_MAX`, default 12.
     pub xy_vel_max_mps: Real,
     /// Cut-off of the low-pass filter on the velocity derivative that the velocity D term uses,
-    /// Hz. PX4 `MPC_VELD_LP`, default 5 (PX4 releases up to 1.11; later ones take the
+    /// Hz. PX4 `MPC_VELD_LP`, default 5 (older PX4 releases; newer ones take the
     /// estimator's acceleration instead, which the [`crate::Estimate`] here does not carry).
     pub vel_deriv_cutoff_hz: Real,
     /// Smallest collective thrust in the position loop, fraction of 4 b ω_max². PX4
