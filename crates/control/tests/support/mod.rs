@@ -128,7 +128,12 @@ pub struct Sim {
 impl Sim {
     /// Plant at rest at `pos`, controller armed in `mode` ([`ideal_motor_config`]).
     pub fn new(mode: FlightMode, pos: Vec3) -> Self {
-        let mut ctl = Controller::new(ideal_motor_config(), mode);
+        Self::with_config(mode, pos, ideal_motor_config())
+    }
+
+    /// Plant at rest at `pos`, controller armed in `mode` with configuration `cfg`.
+    pub fn with_config(mode: FlightMode, pos: Vec3, cfg: ControllerConfig) -> Self {
+        let mut ctl = Controller::new(cfg, mode);
         ctl.arm();
         Self {
             ctl,
