@@ -77,20 +77,15 @@ pub fn read_log(path: &Path) -> Result<Vec<LogRow>> {
             path.display()
         ),
     };
-    if header.trim_end() != LogRow::CSV_HEADER {
-        bail!(
-            "{}:1: unexpected header (expected the header of a supertwist log: {})",
-            path.display(),
-            LogRow::CSV_HEADER
-        );
-    }
+    let layout = supertwist_sim::CsvLayout::from_header(header.trim_end())
+        .map_err(|e| anyhow::anyhow!("{}:1: unexpected header: {e}", path.display()))?;
     let mut rows = Vec::new();
     for (k, line) in lines.enumerate() {
         let line = line.with_context(|| format!("cannot read {}", path.display()))?;
         if line.trim().is_empty() {
             continue;
         }
-        let row = LogRow::parse_csv_line(&line)
+        let row = LogRow::parse_csv_line_as(layout, &line)
             .map_err(|e| anyhow::anyhow!("{}:{}: {e}", path.display(), k + 2))?;
         rows.push(row);
     }

@@ -46,7 +46,7 @@ enum Command {
     /// figures and report.
     #[command(
         long_about = "Run a scenario and write, into the output directory:\n  \
-        log.csv        one row per plant step (or every N steps with --log-every N)\n  \
+        log.csv        100 rows per simulated second (--log-every N: every N steps; --log-full: every step)\n  \
         log.ulg        the same rows in PX4 ULog (Flight Review, PlotJuggler, pyulog), the \
         gains as parameters, mode changes and refusals as logged strings\n  \
         summary.json   status, steps, wall time, force limit, metrics, switches, events\n  \
@@ -220,7 +220,8 @@ struct RunCmd {
     #[arg(long, short, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Write one log.csv row every N plant steps (the last instant is always written).
-    /// Default: every step. The figures and metrics do not depend on it.
+    /// Default: 100 Hz (every 10th 1 ms step). The figures, metrics and log.ulg do not
+    /// depend on it.
     #[arg(long, value_name = "N", conflicts_with = "log_full",
           value_parser = clap::value_parser!(u64).range(1..))]
     log_every: Option<u64>,
@@ -467,9 +468,9 @@ fn cmd_run(c: RunCmd) -> Result<ExitCode> {
     let log_every = match (c.log_full, c.log_every) {
         (true, _) => 1,
         (false, Some(n)) => usize::try_from(n).context("--log-every is too large")?,
-        // Every step by default: the ULog is fed the same rows and needs them for PX4's
-        // 250 Hz topics (`run::default_log_every` gives the 100 Hz rate for --log-every).
-        (false, None) => 1,
+        // 100 Hz by default (`run::DEFAULT_LOG_RATE_HZ`); the ULog gets every step whatever
+        // the CSV's rate, and the figures their own copy.
+        (false, None) => run::default_log_every(loaded.scenario.sim.dt_s),
     };
     let outcome = run::run(
         &loaded,

@@ -20,14 +20,17 @@ use crate::output::OutDir;
 use crate::pipeline;
 use crate::report::{self, ReportInput};
 use crate::tee::{TeeSink, DEFAULT_MEMORY_ROWS};
-use crate::ulog::UlogSink;
+use crate::ulog::{UlogConfig, UlogSink};
+use supertwist_sim::scenario::sensors::EstimatorKind;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Value};
 use std::io::{BufWriter, IsTerminal};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
-use supertwist_sim::{CsvSink, LogRow, LogSink, RunOptions, RunResult, Scenario, FOREST_FIRE_TOML};
+use supertwist_sim::{
+    CsvLayout, CsvSink, LogRow, LogSink, RunOptions, RunResult, Scenario, FOREST_FIRE_TOML,
+};
 
 /// A scenario with the text it was read from.
 #[derive(Clone, Debug)]
@@ -82,8 +85,8 @@ pub fn apply_mission_file(loaded: &mut LoadedScenario, path: &Path) -> Result<()
     Ok(())
 }
 
-/// A rate for `log.csv` that keeps a run small, Hz (not the default: the ULog is fed the same
-/// rows and needs every step for PX4's 250 Hz topics): 100 Hz resolves
+/// The default rate of `log.csv`, Hz (the ULog gets every step, decimated per topic by its own
+/// rates): 100 Hz resolves
 /// the attitude loop (time constant 67 ms) and keeps the 80 s mission's log near 5 MB (54 MB
 /// at every 1 ms step). The figures come from the in-memory copy ([`crate::tee`]), not from
 /// this log.
@@ -125,6 +128,53 @@ pub fn fly_until_landed(loaded: &mut LoadedScenario) {
         "{}; until landed and disarmed, at most {MISSION_FILE_LIMIT_S} s",
         loaded.origin
     );
+}
+
+/// Whether the controller's estimate can differ from the truth in `scenario`: the navigation
+/// filter runs, or a sensor model is on.
+pub fn estimate_differs(scenario: &Scenario) -> bool {
+    scenario.estimator.kind == EstimatorKind::Ekf || !scenario.sensors.is_perfect()
+}
+
+/// The columns of `log.csv` for `scenario`: the estimate and sensor columns only where the
+/// estimate can differ from the truth ([`estimate_differs`]).
+pub fn csv_layout(scenario: &Scenario) -> CsvLayout {
+    let differs = estimate_differs(scenario);
+    CsvLayout {
+        estimate: differs,
+        sensors: differs,
+    }
+}
+
+/// What the ULog sink needs of `scenario`: home, the controller's nominal parameters, gravity,
+/// the magnetic field, the GPS model's accuracy, whether the estimate differs from the truth,
+/// the mission's targets.
+pub fn ulog_config(scenario: &Scenario) -> UlogConfig {
+    use crate::ulog::more::setpoint_type;
+    use supertwist_control::mission::ItemKind;
+    let config = scenario.controller_config();
+    let g = &scenario.sensors.gps;
+    let mut c = UlogConfig::new(scenario.home(), &config.vehicle);
+    c.gravity_mps2 = scenario.vehicle.gravity;
+    c.mag_field_ut = scenario.sensors.mag.field_ut;
+    c.gps_accuracy_m = [
+        g.noise_m.hypot(g.correlated_noise_m),
+        scenario.sensors.baro.noise_m,
+    ];
+    c.estimate_differs = estimate_differs(scenario);
+    c.mission = scenario
+        .mission_items()
+        .iter()
+        .map(|m| {
+            let ty = match m.kind {
+                ItemKind::Takeoff => setpoint_type::TAKEOFF,
+                ItemKind::Land | ItemKind::ReturnToLaunch => setpoint_type::LAND,
+                ItemKind::Waypoint => setpoint_type::POSITION,
+            };
+            ([m.target.x, m.target.y, m.target.z], ty)
+        })
+        .collect();
+    c
 }
 
 /// Streams each row and record to the CSV and the ULog sinks.
@@ -222,16 +272,15 @@ pub fn run_flown_by(
     // log.csv and log.ulg, each into a temp file, committed by its writer thread.
     let mut log_file = out.create("log.csv")?;
     let log_path = out.file("log.csv");
-    let csv = CsvSink::new(log_file.take_file())
+    let csv = CsvSink::with_layout(log_file.take_file(), csv_layout(scenario))
         .with_context(|| format!("cannot write {}", log_path.display()))?;
     let mut ulog_file = out.create("log.ulg")?;
     let ulog_path = out.file("log.ulg");
     let config = scenario.controller_config();
-    let ulog = UlogSink::new(
+    let ulog = UlogSink::with_config(
         BufWriter::with_capacity(1 << 16, ulog_file.take_file()),
         &params::values(&config),
-        scenario.home(),
-        &config.vehicle,
+        ulog_config(scenario),
     )
     .with_context(|| format!("cannot write {}", ulog_path.display()))?;
 
@@ -246,27 +295,31 @@ pub fn run_flown_by(
             file.sync_all()?;
             ulog_file.commit()
         })?;
-        let mut both = BothSinks {
-            csv: &mut csv,
-            ulog: &mut ulog,
-        };
+        // log.csv gets every `log_every`-th row (through the tee, which keeps the figures'
+        // copy); log.ulg every row, decimated by its own per-topic rates.
         let mut tee = TeeSink::new(
-            &mut both,
+            &mut csv,
             args.log_every,
             scenario.duration_s(),
             DEFAULT_MEMORY_ROWS,
         );
         let mut progress = Progress::new(args.progress, &scenario.name);
         let mut on_progress = |t: f64, d: f64| progress.update(t, d);
-        let flown = fly(
-            scenario,
-            &mut tee,
-            RunOptions {
-                log_every: 1,
-                progress: Some(&mut on_progress),
-                stop_when_landed: args.stop_when_landed,
-            },
-        );
+        let flown = {
+            let mut both = BothSinks {
+                csv: &mut tee,
+                ulog: &mut ulog,
+            };
+            fly(
+                scenario,
+                &mut both,
+                RunOptions {
+                    log_every: 1,
+                    progress: Some(&mut on_progress),
+                    stop_when_landed: args.stop_when_landed,
+                },
+            )
+        };
         progress.finish();
         let (result, extra) = flown?;
         let tee_finished = tee.finish();

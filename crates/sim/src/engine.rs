@@ -53,7 +53,7 @@ use supertwist_control::{
 };
 use supertwist_model::{Plant, State, Wind};
 
-use crate::log::{LogRow, LogSink};
+use crate::log::{EstimateRow, LogRow, LogSink, SensorSamples};
 use crate::metrics::{Metrics, MetricsAccumulator, SwitchRecord};
 use crate::pilot::StickScript;
 use crate::scenario::schema::Scenario;
@@ -175,7 +175,23 @@ pub fn initial_state(scenario: &Scenario) -> State {
     }
 }
 
-fn fill_row(row: &mut LogRow, t: f64, plant: &Plant, tel: &Telemetry, wind: &Vector3<f64>) {
+/// What a row takes from the controller's side besides its telemetry: the estimate and the
+/// sticks of its latest update, its rotor commands, the sensor samples.
+struct RowInputs<'r> {
+    estimate: &'r Estimate,
+    sticks: Option<Sticks>,
+    cmd: &'r Command,
+    samples: SensorSamples,
+}
+
+fn fill_row(
+    row: &mut LogRow,
+    t: f64,
+    plant: &Plant,
+    tel: &Telemetry,
+    wind: &Vector3<f64>,
+    inputs: &RowInputs,
+) {
     let s = plant.state();
     row.t = t;
     row.mode = tel.mode;
@@ -193,6 +209,31 @@ fn fill_row(row: &mut LogRow, t: f64, plant: &Plant, tel: &Telemetry, wind: &Vec
     row.saturated = tel.saturated;
     row.armed = tel.armed;
     row.on_ground = s.on_ground;
+    row.known = tel.known;
+    row.virtual_control = tel.virtual_control;
+    row.sta_integral = tel.sta_integral;
+    let e = inputs.estimate;
+    row.rate_sp = [
+        e.euler_rate.x + tel.sigma[3],
+        e.euler_rate.y + tel.sigma[4],
+        e.euler_rate.z + tel.sigma[5],
+    ];
+    row.w_cmd = inputs.cmd.rotor_speed_cmd;
+    if let Some(st) = inputs.sticks {
+        row.sticks = [st.roll, st.pitch, st.yaw, st.throttle];
+        row.rc_valid = st.valid;
+    }
+    row.mission_index = tel.mission_index;
+    row.intended_mode = tel.intended_mode;
+    row.est = EstimateRow {
+        pos: [e.position.x, e.position.y, e.position.z],
+        vel: [e.velocity.x, e.velocity.y, e.velocity.z],
+        euler: [e.euler.x, e.euler.y, e.euler.z],
+        euler_rate: [e.euler_rate.x, e.euler_rate.y, e.euler_rate.z],
+        position_valid: e.position_valid,
+        altitude_valid: e.altitude_valid,
+    };
+    row.sensors = inputs.samples;
 }
 
 /// Runs `scenario` with the given sensor model (the estimator hook), streaming rows into `sink`.
@@ -290,6 +331,13 @@ enum Sensors<'a> {
 }
 
 impl Sensors<'_> {
+    fn samples(&self) -> SensorSamples {
+        match self {
+            Sensors::Truth(s) => s.samples(),
+            Sensors::Model(s) => s.samples(),
+        }
+    }
+
     fn estimate(&mut self, t: f64, truth: &State, out: &mut Estimate) {
         match self {
             Sensors::Truth(s) => s.estimate(t, truth, out),
@@ -657,7 +705,20 @@ impl<'a> Simulation<'a> {
             self.update_controller(k, t);
             self.updated = true;
         }
-        fill_row(&mut self.row, t, &self.plant, &self.telemetry, &self.wind);
+        let inputs = RowInputs {
+            estimate: &self.estimate,
+            sticks: self.inputs.as_ref().map(|i| i.sticks),
+            cmd: &self.cmd,
+            samples: self.sensors.samples(),
+        };
+        fill_row(
+            &mut self.row,
+            t,
+            &self.plant,
+            &self.telemetry,
+            &self.wind,
+            &inputs,
+        );
         self.metrics.observe(&self.row);
     }
 

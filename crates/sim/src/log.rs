@@ -24,6 +24,30 @@
 //! | `saturated` | 0/1 | the mixer saturated a rotor command at this controller update |
 //! | `armed` | 0/1 | the motors are armed (the controller disarms after a detected landing) |
 //! | `on_ground` | 0/1 | the plant is in ground contact (landed) after this step |
+//! | `known_x .. known_yaw` | m/s², rad/s² | each law's known part f̂ᵢ of its perturbation, applied as feed-forward (0 for a channel not active) |
+//! | `v_x .. v_yaw` | m/s², rad/s² | each law's virtual control Vᵢ = STAᵢ(σᵢ) + f̂ᵢ (σ̇ᵢ = f̄ᵢ − Vᵢ; 0 for a channel not active) |
+//! | `rate_sp_roll, rate_sp_pitch, rate_sp_yaw` | rad/s | Euler-rate setpoint of the attitude STA: the estimated Euler rates plus σ_φ, σ_θ, σ_ψ, the rates at which σ vanishes (σ = ż + k z, z = Θ_r − Θ, eqs. 10, 12, 14) |
+//! | `w_cmd1..w_cmd4` | rad/s | the controller's rotor-speed commands (its mixer on U1..U4, after saturation): the thrust and torque setpoints as the rotors get them |
+//! | `stick_roll, stick_pitch, stick_yaw` | −1..1 | pilot sticks at the latest controller update |
+//! | `stick_throttle` | 0..1 | throttle stick at the latest controller update |
+//! | `rc_valid` | 0/1 | the RC link was alive at the latest controller update |
+//! | `item` | — | index (from 0) of the active mission item; the next one is `item + 1` |
+//!
+//! Written only where they carry information ([`CsvLayout`]):
+//!
+//! | column | unit | meaning |
+//! |---|---|---|
+//! | `est_x, est_y, est_z`, `est_vx, est_vy, est_vz` | m, m/s | the controller's estimate of position and velocity, ENU (only when it can differ from the truth: `[estimator] kind = "ekf"` or a sensor model on) |
+//! | `est_roll, est_pitch, est_yaw`, `est_roll_rate, est_pitch_rate, est_yaw_rate` | rad, rad/s | its estimate of Φ, Θ, Ψ and their rates |
+//! | `est_pos_valid, est_alt_valid` | 0/1 | its position fix and altitude estimate are valid (what the mode requirements see) |
+//! | `gps_t` | s | measurement time of the GPS fix held by the receiver model (NaN before the first) |
+//! | `gps_x, gps_y` | m | that fix's horizontal position, ENU about home |
+//! | `gps_vx, gps_vy, gps_vz` | m/s | that fix's velocity, ENU |
+//! | `gps_valid` | 0/1 | the receiver has a valid fix (no dropout) |
+//! | `baro_z` | m | barometer altitude above home (held between samples) |
+//! | `mag_x, mag_y, mag_z` | µT | magnetometer body field, FLU (NaN without the navigation filter's magnetometer) |
+//! | `gyro_x, gyro_y, gyro_z` | rad/s | IMU angular rate, body FLU (NaN without the filter's IMU) |
+//! | `accel_x, accel_y, accel_z` | m/s² | IMU specific force, body FLU (NaN without the filter's IMU) |
 //!
 //! Row `t` pairs the true state at `t` with the controller output computed at the latest
 //! controller update at or before `t` (at `t` itself when the controller runs every step).
@@ -67,11 +91,197 @@ pub struct LogRow {
     pub armed: bool,
     /// The plant is in ground contact after this step (`on_ground`, 0 or 1).
     pub on_ground: bool,
+    /// Known part f̂ᵢ of each channel's perturbation, m/s² (x, y, z) or rad/s² (φ, θ, ψ)
+    /// (`known_x .. known_yaw`).
+    pub known: [f64; 6],
+    /// Virtual control Vᵢ = STAᵢ(σᵢ) + f̂ᵢ of each channel, units of `known` (`v_x .. v_yaw`).
+    pub virtual_control: [f64; 6],
+    /// STA integral states vᵢ of each channel, units of `known` (ULog `rate_ctrl_status` only;
+    /// not in `log.csv`, NaN when parsed from it).
+    pub sta_integral: [f64; 6],
+    /// Euler-rate setpoint of the attitude STA (estimated Θ̇ + σ_{φ,θ,ψ}), rad/s
+    /// (`rate_sp_roll, rate_sp_pitch, rate_sp_yaw`).
+    pub rate_sp: [f64; 3],
+    /// The controller's rotor-speed commands, rad/s (`w_cmd1..w_cmd4`).
+    pub w_cmd: [f64; 4],
+    /// Sticks roll, pitch, yaw (−1..1) and throttle (0..1) at the latest controller update
+    /// (`stick_roll .. stick_throttle`).
+    pub sticks: [f64; 4],
+    /// The RC link was alive at the latest controller update (`rc_valid`, 0 or 1).
+    pub rc_valid: bool,
+    /// Index of the active mission item (`item`).
+    pub mission_index: u16,
+    /// The mode the user wants (differs from `mode` while a failsafe holds; ULog only, the
+    /// active mode when parsed from `log.csv`).
+    pub intended_mode: FlightMode,
+    /// The controller's estimate (`est_*`, written only with [`CsvLayout::estimate`]).
+    pub est: EstimateRow,
+    /// The latest sample of each sensor model (`gps_*`, `baro_z`, `mag_*`, `gyro_*`,
+    /// `accel_*`, written only with [`CsvLayout::sensors`]).
+    pub sensors: SensorSamples,
 }
+
+/// The controller's estimate in a row: what the laws and the mode requirements saw.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EstimateRow {
+    /// Position, m, ENU (`est_x, est_y, est_z`).
+    pub pos: [f64; 3],
+    /// Velocity, m/s, ENU (`est_vx, est_vy, est_vz`).
+    pub vel: [f64; 3],
+    /// Euler angles φ, θ, ψ, rad (`est_roll, est_pitch, est_yaw`).
+    pub euler: [f64; 3],
+    /// Euler-angle rates, rad/s (`est_roll_rate, est_pitch_rate, est_yaw_rate`).
+    pub euler_rate: [f64; 3],
+    /// The position fix is valid (`est_pos_valid`).
+    pub position_valid: bool,
+    /// The altitude estimate is valid (`est_alt_valid`).
+    pub altitude_valid: bool,
+}
+
+impl EstimateRow {
+    /// All zero, flags false.
+    pub const ZERO: EstimateRow = EstimateRow {
+        pos: [0.0; 3],
+        vel: [0.0; 3],
+        euler: [0.0; 3],
+        euler_rate: [0.0; 3],
+        position_valid: false,
+        altitude_valid: false,
+    };
+}
+
+/// The latest sample of each sensor model, as held at a row's time. A time of NaN means the
+/// model is off (or has given no sample yet); its values are then NaN too. Frames: ENU world,
+/// FLU body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorSamples {
+    /// Measurement time of the GPS fix held, s (`gps_t`).
+    pub gps_t: f64,
+    /// Its horizontal position, m (`gps_x, gps_y`).
+    pub gps_pos: [f64; 2],
+    /// Its velocity, m/s (`gps_vx, gps_vy, gps_vz`).
+    pub gps_vel: [f64; 3],
+    /// The receiver has a valid fix: not in a dropout, a fix measured after the last one
+    /// delivered (`gps_valid`).
+    pub gps_valid: bool,
+    /// Time of the latest barometer sample, s (ULog only).
+    pub baro_t: f64,
+    /// Barometer altitude above home, m (`baro_z`).
+    pub baro_z: f64,
+    /// Time of the latest magnetometer sample, s (ULog only).
+    pub mag_t: f64,
+    /// Magnetometer body field, µT (`mag_x, mag_y, mag_z`).
+    pub mag: [f64; 3],
+    /// Time of the latest IMU sample, s (ULog only).
+    pub imu_t: f64,
+    /// IMU angular rate, rad/s (`gyro_x, gyro_y, gyro_z`).
+    pub gyro: [f64; 3],
+    /// IMU specific force, m/s² (`accel_x, accel_y, accel_z`).
+    pub accel: [f64; 3],
+}
+
+impl SensorSamples {
+    /// No sensor model: every time and value NaN.
+    pub const NONE: SensorSamples = SensorSamples {
+        gps_t: f64::NAN,
+        gps_pos: [f64::NAN; 2],
+        gps_vel: [f64::NAN; 3],
+        gps_valid: false,
+        baro_t: f64::NAN,
+        baro_z: f64::NAN,
+        mag_t: f64::NAN,
+        mag: [f64::NAN; 3],
+        imu_t: f64::NAN,
+        gyro: [f64::NAN; 3],
+        accel: [f64::NAN; 3],
+    };
+}
+
+/// Which optional column groups a `log.csv` has (its header tells; [`CsvLayout::from_header`]).
+/// The base columns and the controller's are always written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CsvLayout {
+    /// The `est_*` columns: the estimate can differ from the truth.
+    pub estimate: bool,
+    /// The sensor columns: a sensor model is on.
+    pub sensors: bool,
+}
+
+/// Columns always written after the paper's: the controller's (see the module docs).
+pub const CONTROLLER_COLUMNS: &str = "known_x,known_y,known_z,known_roll,known_pitch,known_yaw,v_x,v_y,v_z,v_roll,v_pitch,v_yaw,rate_sp_roll,rate_sp_pitch,rate_sp_yaw,w_cmd1,w_cmd2,w_cmd3,w_cmd4,stick_roll,stick_pitch,stick_yaw,stick_throttle,rc_valid,item";
+/// The estimate's columns ([`CsvLayout::estimate`]).
+pub const ESTIMATE_COLUMNS: &str = "est_x,est_y,est_z,est_vx,est_vy,est_vz,est_roll,est_pitch,est_yaw,est_roll_rate,est_pitch_rate,est_yaw_rate,est_pos_valid,est_alt_valid";
+/// The sensor columns ([`CsvLayout::sensors`]).
+pub const SENSOR_COLUMNS: &str = "gps_t,gps_x,gps_y,gps_vx,gps_vy,gps_vz,gps_valid,baro_z,mag_x,mag_y,mag_z,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z";
+
+impl CsvLayout {
+    /// Every layout, for matching a header.
+    const ALL: [CsvLayout; 4] = [
+        CsvLayout {
+            estimate: false,
+            sensors: false,
+        },
+        CsvLayout {
+            estimate: true,
+            sensors: false,
+        },
+        CsvLayout {
+            estimate: false,
+            sensors: true,
+        },
+        CsvLayout {
+            estimate: true,
+            sensors: true,
+        },
+    ];
+
+    /// The header line (without newline) of this layout.
+    pub fn header(&self) -> String {
+        let mut h = String::from(LogRow::CSV_HEADER);
+        if self.estimate {
+            h.push(',');
+            h.push_str(ESTIMATE_COLUMNS);
+        }
+        if self.sensors {
+            h.push(',');
+            h.push_str(SENSOR_COLUMNS);
+        }
+        h
+    }
+
+    /// Number of columns of this layout.
+    pub fn columns(&self) -> usize {
+        CSV_COLUMNS
+            + if self.estimate { ESTIMATE_COLUMN_COUNT } else { 0 }
+            + if self.sensors { SENSOR_COLUMN_COUNT } else { 0 }
+    }
+
+    /// The layout of a header line (with or without its line ending); the error says what
+    /// was expected.
+    pub fn from_header(line: &str) -> Result<CsvLayout, String> {
+        let line = line.trim_end_matches(['\n', '\r']);
+        Self::ALL
+            .into_iter()
+            .find(|l| l.header() == line)
+            .ok_or_else(|| {
+                format!(
+                    "the header is not one that supertwist writes: expected `{}`, optionally followed by the estimate columns `{ESTIMATE_COLUMNS}` and the sensor columns `{SENSOR_COLUMNS}`",
+                    LogRow::CSV_HEADER
+                )
+            })
+    }
+}
+
+/// Number of [`ESTIMATE_COLUMNS`].
+pub const ESTIMATE_COLUMN_COUNT: usize = 14;
+/// Number of [`SENSOR_COLUMNS`].
+pub const SENSOR_COLUMN_COUNT: usize = 17;
 
 impl LogRow {
     /// CSV header, in the column order of [`LogRow::write_csv`].
-    pub const CSV_HEADER: &'static str = "t,mode,x,y,z,vx,vy,vz,roll,pitch,yaw,roll_rate,pitch_rate,yaw_rate,x_ref,y_ref,z_ref,roll_ref,pitch_ref,yaw_ref,u1,u2,u3,u4,f1,f2,f3,f4,w1,w2,w3,w4,wind_x,wind_y,wind_z,sigma_x,sigma_y,sigma_z,sigma_roll,sigma_pitch,sigma_yaw,saturated,armed,on_ground";
+    /// The paper's columns come first (`t` .. `on_ground`), then [`CONTROLLER_COLUMNS`]; the
+    /// optional groups of a [`CsvLayout`] follow these.
+    pub const CSV_HEADER: &'static str = "t,mode,x,y,z,vx,vy,vz,roll,pitch,yaw,roll_rate,pitch_rate,yaw_rate,x_ref,y_ref,z_ref,roll_ref,pitch_ref,yaw_ref,u1,u2,u3,u4,f1,f2,f3,f4,w1,w2,w3,w4,wind_x,wind_y,wind_z,sigma_x,sigma_y,sigma_z,sigma_roll,sigma_pitch,sigma_yaw,saturated,armed,on_ground,known_x,known_y,known_z,known_roll,known_pitch,known_yaw,v_x,v_y,v_z,v_roll,v_pitch,v_yaw,rate_sp_roll,rate_sp_pitch,rate_sp_yaw,w_cmd1,w_cmd2,w_cmd3,w_cmd4,stick_roll,stick_pitch,stick_yaw,stick_throttle,rc_valid,item";
 }
 
 /// Where the engine streams log rows. Implementations must not allocate per row.
@@ -121,8 +331,8 @@ impl LogSink for MemorySink {
     }
 }
 
-/// Number of columns of [`LogRow::CSV_HEADER`].
-pub const CSV_COLUMNS: usize = 44;
+/// Number of columns of [`LogRow::CSV_HEADER`] (the default [`CsvLayout`]).
+pub const CSV_COLUMNS: usize = 69;
 
 impl LogRow {
     /// A row of zeros at t = 0 in manual mode (the engine's scratch row before the first fill).
@@ -143,6 +353,17 @@ impl LogRow {
         saturated: false,
         armed: false,
         on_ground: false,
+        known: [0.0; 6],
+        virtual_control: [0.0; 6],
+        sta_integral: [0.0; 6],
+        rate_sp: [0.0; 3],
+        w_cmd: [0.0; 4],
+        sticks: [0.0, 0.0, 0.0, 0.5],
+        rc_valid: true,
+        mission_index: 0,
+        intended_mode: FlightMode::Manual,
+        est: EstimateRow::ZERO,
+        sensors: SensorSamples::NONE,
     };
 
     /// Euclidean distance between the true position and its reference, m.
@@ -161,8 +382,13 @@ impl LogRow {
     /// exponent; see [`format_f64`]), so [`Self::parse_csv_line`] gives back the identical row.
     /// Nothing is allocated.
     pub fn write_csv<W: Write>(&self, w: &mut W) -> io::Result<()> {
+        self.write_csv_as(CsvLayout::default(), w)
+    }
+
+    /// As [`Self::write_csv`], with the columns of `layout`.
+    pub fn write_csv_as<W: Write>(&self, layout: CsvLayout, w: &mut W) -> io::Result<()> {
         let mut buf = [0u8; F64_MAX_LEN];
-        self.for_each_csv_field(|field| match field {
+        self.for_each_csv_field(layout, |field| match field {
             Field::Num(v) => w.write_all(format_f64(v, &mut buf)),
             Field::Text(t) => w.write_all(t),
         })
@@ -172,9 +398,14 @@ impl LogRow {
     /// [`Self::write_csv`]. Allocates only if `out` lacks room for the line (at most
     /// [`CSV_LINE_MAX_LEN`] bytes).
     pub fn append_csv(&self, out: &mut Vec<u8>) {
+        self.append_csv_as(CsvLayout::default(), out)
+    }
+
+    /// As [`Self::append_csv`], with the columns of `layout`.
+    pub fn append_csv_as(&self, layout: CsvLayout, out: &mut Vec<u8>) {
         let mut buf = [0u8; F64_MAX_LEN];
         let mut digits = zmij::Buffer::new();
-        let _ = self.for_each_csv_field(|field| -> io::Result<()> {
+        let _ = self.for_each_csv_field(layout, |field| -> io::Result<()> {
             match field {
                 Field::Num(v) => match plain_decimal(v, &mut digits) {
                     Some(text) => out.extend_from_slice(text),
@@ -190,44 +421,108 @@ impl LogRow {
     /// commas, flags, the newline).
     fn for_each_csv_field<E>(
         &self,
+        layout: CsvLayout,
         mut put: impl FnMut(Field<'_>) -> Result<(), E>,
     ) -> Result<(), E> {
         put(Field::Num(self.t))?;
         put(Field::Text(b","))?;
         put(Field::Text(self.mode.name().as_bytes()))?;
-        for &v in self
-            .pos
-            .iter()
-            .chain(&self.vel)
-            .chain(&self.euler)
-            .chain(&self.euler_rate)
-            .chain(&self.pos_ref)
-            .chain(&self.euler_ref)
-            .chain(&self.u)
-            .chain(&self.f)
-            .chain(&self.w)
-            .chain(&self.wind)
-            .chain(&self.sigma)
-        {
-            put(Field::Text(b","))?;
-            put(Field::Num(v))?;
-        }
+        let nums = |put: &mut dyn FnMut(Field<'_>) -> Result<(), E>,
+                        vs: &mut dyn Iterator<Item = f64>|
+         -> Result<(), E> {
+            for v in vs {
+                put(Field::Text(b","))?;
+                put(Field::Num(v))?;
+            }
+            Ok(())
+        };
+        nums(
+            &mut put,
+            &mut self
+                .pos
+                .iter()
+                .chain(&self.vel)
+                .chain(&self.euler)
+                .chain(&self.euler_rate)
+                .chain(&self.pos_ref)
+                .chain(&self.euler_ref)
+                .chain(&self.u)
+                .chain(&self.f)
+                .chain(&self.w)
+                .chain(&self.wind)
+                .chain(&self.sigma)
+                .copied(),
+        )?;
         let flag = |b: bool| if b { b",1" } else { b",0" };
         put(Field::Text(flag(self.saturated)))?;
         put(Field::Text(flag(self.armed)))?;
         put(Field::Text(flag(self.on_ground)))?;
+        nums(
+            &mut put,
+            &mut self
+                .known
+                .iter()
+                .chain(&self.virtual_control)
+                .chain(&self.rate_sp)
+                .chain(&self.w_cmd)
+                .chain(&self.sticks)
+                .copied(),
+        )?;
+        put(Field::Text(flag(self.rc_valid)))?;
+        nums(&mut put, &mut [f64::from(self.mission_index)].into_iter())?;
+        if layout.estimate {
+            let e = &self.est;
+            nums(
+                &mut put,
+                &mut e
+                    .pos
+                    .iter()
+                    .chain(&e.vel)
+                    .chain(&e.euler)
+                    .chain(&e.euler_rate)
+                    .copied(),
+            )?;
+            put(Field::Text(flag(e.position_valid)))?;
+            put(Field::Text(flag(e.altitude_valid)))?;
+        }
+        if layout.sensors {
+            let s = &self.sensors;
+            nums(
+                &mut put,
+                &mut [s.gps_t].iter().chain(&s.gps_pos).chain(&s.gps_vel).copied(),
+            )?;
+            put(Field::Text(flag(s.gps_valid)))?;
+            nums(
+                &mut put,
+                &mut [s.baro_z]
+                    .iter()
+                    .chain(&s.mag)
+                    .chain(&s.gyro)
+                    .chain(&s.accel)
+                    .copied(),
+            )?;
+        }
         put(Field::Text(b"\n"))
     }
 
     /// Parses one data line of `log.csv` (as written by [`Self::write_csv`], without or with its
     /// line ending). The error names the column and the text that did not parse.
     pub fn parse_csv_line(line: &str) -> Result<LogRow, String> {
+        Self::parse_csv_line_as(CsvLayout::default(), line)
+    }
+
+    /// As [`Self::parse_csv_line`], for a file of `layout` ([`CsvLayout::from_header`]).
+    /// Fields without a column are NaN ([`LogRow::sta_integral`], the estimate and sensor
+    /// samples of a layout without them) or the active mode ([`LogRow::intended_mode`]).
+    pub fn parse_csv_line_as(layout: CsvLayout, line: &str) -> Result<LogRow, String> {
         let line = line.trim_end_matches(['\n', '\r']);
-        let names: Vec<&str> = Self::CSV_HEADER.split(',').collect();
+        let header = layout.header();
+        let names: Vec<&str> = header.split(',').collect();
         let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != CSV_COLUMNS {
+        let expected = layout.columns();
+        if fields.len() != expected {
             return Err(format!(
-                "expected {CSV_COLUMNS} comma-separated columns, found {}",
+                "expected {expected} comma-separated columns, found {}",
                 fields.len()
             ));
         }
@@ -236,6 +531,13 @@ impl LogRow {
                 .trim()
                 .parse::<f64>()
                 .map_err(|_| format!("column `{}`: `{}` is not a number", names[i], fields[i]))
+        };
+        let flag = |i: usize| -> Result<bool, String> {
+            match fields[i].trim() {
+                "0" => Ok(false),
+                "1" => Ok(true),
+                other => Err(format!("column `{}`: `{other}` is not 0 or 1", names[i])),
+            }
         };
         let mode = FlightMode::from_name(fields[1].trim()).ok_or_else(|| {
             format!(
@@ -246,46 +548,86 @@ impl LogRow {
         let mut row = LogRow {
             t: num(0)?,
             mode,
+            intended_mode: mode,
+            sta_integral: [f64::NAN; 6],
+            est: EstimateRow {
+                pos: [f64::NAN; 3],
+                vel: [f64::NAN; 3],
+                euler: [f64::NAN; 3],
+                euler_rate: [f64::NAN; 3],
+                ..EstimateRow::ZERO
+            },
             ..LogRow::ZERO
         };
         let mut i = 2;
+        let read = |arr: &mut [f64], i: &mut usize| -> Result<(), String> {
+            for v in arr.iter_mut() {
+                *v = num(*i)?;
+                *i += 1;
+            }
+            Ok(())
+        };
         for arr in [
-            &mut row.pos,
+            &mut row.pos[..],
             &mut row.vel,
             &mut row.euler,
             &mut row.euler_rate,
             &mut row.pos_ref,
             &mut row.euler_ref,
+            &mut row.u,
+            &mut row.f,
+            &mut row.w,
+            &mut row.wind,
+            &mut row.sigma,
         ] {
-            for v in arr.iter_mut() {
-                *v = num(i)?;
-                i += 1;
-            }
+            read(arr, &mut i)?;
         }
-        for arr in [&mut row.u, &mut row.f, &mut row.w] {
-            for v in arr.iter_mut() {
-                *v = num(i)?;
-                i += 1;
-            }
-        }
-        for v in row.wind.iter_mut() {
-            *v = num(i)?;
-            i += 1;
-        }
-        for v in row.sigma.iter_mut() {
-            *v = num(i)?;
-            i += 1;
-        }
-        let flag = |i: usize| -> Result<bool, String> {
-            match fields[i].trim() {
-                "0" => Ok(false),
-                "1" => Ok(true),
-                other => Err(format!("column `{}`: `{other}` is not 0 or 1", names[i])),
-            }
-        };
         row.saturated = flag(i)?;
         row.armed = flag(i + 1)?;
         row.on_ground = flag(i + 2)?;
+        i += 3;
+        for arr in [
+            &mut row.known[..],
+            &mut row.virtual_control,
+            &mut row.rate_sp,
+            &mut row.w_cmd,
+            &mut row.sticks,
+        ] {
+            read(arr, &mut i)?;
+        }
+        row.rc_valid = flag(i)?;
+        let item = num(i + 1)?;
+        if !(item >= 0.0 && item <= f64::from(u16::MAX) && item.fract() == 0.0) {
+            return Err(format!(
+                "column `item`: `{}` is not a mission item index",
+                fields[i + 1]
+            ));
+        }
+        row.mission_index = item as u16;
+        i += 2;
+        if layout.estimate {
+            let e = &mut row.est;
+            for arr in [&mut e.pos, &mut e.vel, &mut e.euler, &mut e.euler_rate] {
+                read(arr, &mut i)?;
+            }
+            e.position_valid = flag(i)?;
+            e.altitude_valid = flag(i + 1)?;
+            i += 2;
+        }
+        if layout.sensors {
+            let s = &mut row.sensors;
+            s.gps_t = num(i)?;
+            i += 1;
+            read(&mut s.gps_pos, &mut i)?;
+            read(&mut s.gps_vel, &mut i)?;
+            s.gps_valid = flag(i)?;
+            s.baro_z = num(i + 1)?;
+            i += 2;
+            for arr in [&mut s.mag, &mut s.gyro, &mut s.accel] {
+                read(arr, &mut i)?;
+            }
+        }
+        debug_assert_eq!(i, expected);
         Ok(row)
     }
 }
@@ -301,7 +643,8 @@ enum Field<'a> {
 pub const F64_MAX_LEN: usize = 340;
 
 /// Longest CSV line of a [`LogRow`]: every number at its longest, plus the mode and flags.
-pub const CSV_LINE_MAX_LEN: usize = CSV_COLUMNS * (F64_MAX_LEN + 1) + 16;
+pub const CSV_LINE_MAX_LEN: usize =
+    (CSV_COLUMNS + ESTIMATE_COLUMN_COUNT + SENSOR_COLUMN_COUNT) * (F64_MAX_LEN + 1) + 16;
 
 /// The text of `v` as [`format_f64`] writes it, when `zmij` already writes it in plain decimal
 /// notation (the common case: 1e-5 ≤ |v| < 1e16), straight from `digits`; `None` otherwise.
@@ -418,18 +761,28 @@ pub fn format_f64(v: f64, buf: &mut [u8; F64_MAX_LEN]) -> &[u8] {
 pub struct CsvSink<W: Write> {
     out: W,
     buf: Vec<u8>,
+    layout: CsvLayout,
 }
 
 impl<W: Write> CsvSink<W> {
     /// Size of the buffer, bytes: 1 MiB, so that a large log is written in few system calls.
     pub const BUFFER_BYTES: usize = 1 << 20;
 
-    /// Wraps `w` and writes the header line.
+    /// Wraps `w` and writes the header line (the default [`CsvLayout`]).
     pub fn new(w: W) -> io::Result<Self> {
+        Self::with_layout(w, CsvLayout::default())
+    }
+
+    /// Wraps `w` and writes the header line of `layout`; rows get its columns.
+    pub fn with_layout(w: W, layout: CsvLayout) -> io::Result<Self> {
         let mut buf = Vec::with_capacity(Self::BUFFER_BYTES);
-        buf.extend_from_slice(LogRow::CSV_HEADER.as_bytes());
+        buf.extend_from_slice(layout.header().as_bytes());
         buf.push(b'\n');
-        Ok(Self { out: w, buf })
+        Ok(Self {
+            out: w,
+            buf,
+            layout,
+        })
     }
 
     /// Writes what is buffered, flushes, and gives back the writer.
@@ -447,7 +800,7 @@ impl<W: Write> LogSink for CsvSink<W> {
             self.out.write_all(&self.buf)?;
             self.buf.clear();
         }
-        row.append_csv(&mut self.buf);
+        row.append_csv_as(self.layout, &mut self.buf);
         Ok(())
     }
 }

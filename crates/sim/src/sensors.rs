@@ -60,6 +60,7 @@ use supertwist_control::{Estimate, Vec3};
 use supertwist_model::State;
 
 use crate::imu::{rotation_of, ImuModel};
+use crate::log::SensorSamples;
 use crate::magnetometer::MagModel;
 use crate::scenario::sensors::{
     EstimatorKind, GpsSection, SensorsSection, MAX_DROPOUT_RATE_PER_S, MAX_GPS_LATENCY_S,
@@ -72,6 +73,13 @@ pub trait SensorModel {
     /// `out` holds the previous estimate (a model with a lower rate or a dropout may keep parts
     /// of it). Must not allocate.
     fn estimate(&mut self, t_s: f64, truth: &State, out: &mut Estimate);
+
+    /// The latest sample of each sensor model, as held after the latest
+    /// [`SensorModel::estimate`] (for the log). The default, and perfect sensors, have none:
+    /// [`SensorSamples::NONE`].
+    fn samples(&self) -> SensorSamples {
+        SensorSamples::NONE
+    }
 }
 
 /// Perfect sensors: the estimate is the true state, position and altitude always valid.
@@ -196,6 +204,8 @@ pub struct SensorSuite {
     baro_period: f64,
     baro_next: f64,
     baro_n: u64,
+    /// Time of the latest barometer sample, s (NaN before the first).
+    baro_t: f64,
     baro_held: (f64, f64),
     baro_rng: ChaCha8Rng,
     // IMU.
@@ -219,6 +229,10 @@ struct Nav {
     imu: ImuModel,
     mag: MagModel,
     errors: EstimateErrors,
+    /// The latest IMU sample (time s, angular rate rad/s, specific force m/s², body).
+    last_imu: Option<(f64, Vec3, Vec3)>,
+    /// The latest magnetometer sample (time s, body field µT).
+    last_mag: Option<(f64, Vec3)>,
 }
 
 /// Running sums of the estimate's errors against the truth, over the controller updates at
@@ -316,6 +330,7 @@ impl SensorSuite {
             baro_period: period(cfg.baro.rate_hz),
             baro_next: 0.0,
             baro_n: 0,
+            baro_t: f64::NAN,
             baro_held: (0.0, 0.0),
             baro_rng: rng(seed, 3),
             imu_rng: rng(seed, 4),
@@ -359,6 +374,8 @@ impl SensorSuite {
                 imu: ImuModel::new(&c.imu, gravity, rng(seed, 6)),
                 mag,
                 errors: EstimateErrors::default(),
+                last_imu: None,
+                last_mag: None,
             }));
             s.perfect = false;
         }
@@ -505,6 +522,7 @@ impl SensorSuite {
         self.baro_sampled = false;
         if !self.started || self.baro_next <= t + T_EPS {
             self.baro_sampled = true;
+            self.baro_t = t;
             let b = &self.cfg.baro;
             self.baro_held = (
                 truth.position.z + b.bias_m + gauss(&mut self.baro_rng, b.noise_m),
@@ -531,6 +549,12 @@ impl SensorSuite {
         };
         let imu = nav.imu.sample(t_s, truth);
         let mag = nav.mag.sample(t_s, truth);
+        if let Some(i) = &imu {
+            nav.last_imu = Some((t_s, i.angular_rate, i.specific_force));
+        }
+        if let Some(m) = &mag {
+            nav.last_mag = Some((t_s, *m));
+        }
         let fix = self.gps_held;
         let fresh = self.gps_fresh && !self.gps_in_dropout;
         if !nav.ekf.health().aligned {
@@ -577,6 +601,34 @@ impl SensorSuite {
 }
 
 impl SensorModel for SensorSuite {
+    fn samples(&self) -> SensorSamples {
+        if self.perfect || !self.started {
+            return SensorSamples::NONE;
+        }
+        let mut out = SensorSamples::NONE;
+        let g = &self.gps_held;
+        if self.gps_fresh || self.gps_n > 0 {
+            out.gps_t = g.meas_s;
+            out.gps_pos = g.pos;
+            out.gps_vel = g.vel;
+            out.gps_valid = self.gps_fresh && !self.gps_in_dropout;
+        }
+        out.baro_t = self.baro_t;
+        out.baro_z = self.baro_held.0;
+        if let Some(nav) = self.nav.as_deref() {
+            if let Some((t, w, f)) = nav.last_imu {
+                out.imu_t = t;
+                out.gyro = [w.x, w.y, w.z];
+                out.accel = [f.x, f.y, f.z];
+            }
+            if let Some((t, m)) = nav.last_mag {
+                out.mag_t = t;
+                out.mag = [m.x, m.y, m.z];
+            }
+        }
+        out
+    }
+
     fn estimate(&mut self, t_s: f64, truth: &State, out: &mut Estimate) {
         if self.perfect {
             *out = truth_estimate(truth);

@@ -18,6 +18,7 @@
 //! the controller's gains and limits ([`crate::link::params`], as `float`).
 
 pub mod format;
+pub mod more;
 pub mod sink;
 pub mod topics;
 pub mod writer;
@@ -25,7 +26,7 @@ pub mod writer;
 #[cfg(test)]
 mod tests;
 
-pub use sink::{event_level, UlogSink};
+pub use sink::{event_level, UlogConfig, UlogSink};
 pub use topics::{LogRates, ACTUATOR_SLOTS};
 pub use writer::{ParamValue, UlogWriter};
 

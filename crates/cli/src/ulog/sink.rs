@@ -43,6 +43,7 @@ use supertwist_control::ModeReason;
 use supertwist_control::{FlightMode, NominalParams};
 use supertwist_sim::{LogRow, LogSink};
 
+use super::more::Derived;
 use super::topics::{self as t, LogRates, TopicId, ESC_SLOTS, TOPICS};
 use super::writer::{ParamValue, UlogWriter};
 use super::{micros, nav_state, px4, LogLevel, UlogInfo, MAV_TYPE, SYS_AUTOSTART};
@@ -50,15 +51,59 @@ use crate::frames::{self, GeoPoint, LocalFrame};
 
 const N: usize = TOPICS.len();
 
+/// What the sink needs to know of the run beyond its rows (see [`UlogSink::with_config`]).
+#[derive(Clone, Debug)]
+pub struct UlogConfig {
+    /// Home, the origin of the local frame.
+    pub home: GeoPoint,
+    /// The controller's nominal parameters (its mixer, the normalisation of thrust, torque,
+    /// motor commands and STA integrals).
+    pub vehicle: NominalParams,
+    /// Gravity of the plant, m/s² (the ideal accelerometer's specific force).
+    pub gravity_mps2: f64,
+    /// Earth magnetic field, µT, ENU (the ideal magnetometer).
+    pub mag_field_ut: [f64; 3],
+    /// Horizontal and vertical position accuracy of the GPS model (1σ), m: its `eph`, `epv`.
+    pub gps_accuracy_m: [f64; 2],
+    /// The controller's estimate can differ from the truth (`[estimator] kind = "ekf"` or a
+    /// sensor model on): the vehicle topics then carry the estimate and the `*_groundtruth`
+    /// topics the truth, as in PX4 SITL.
+    pub estimate_differs: bool,
+    /// The mission items as (target, ENU m about home; PX4 `position_setpoint` type).
+    pub mission: Vec<([f64; 3], u8)>,
+    /// Logging rates.
+    pub rates: LogRates,
+}
+
+impl UlogConfig {
+    /// Home `home` and nominal parameters `vehicle`; perfect sensors (the estimate is the
+    /// truth), standard gravity 9.81 m/s², a field of 20 µT north and 45 µT down, no mission,
+    /// PX4's default rates.
+    pub fn new(home: GeoPoint, vehicle: &NominalParams) -> Self {
+        Self {
+            home,
+            vehicle: *vehicle,
+            gravity_mps2: 9.81,
+            mag_field_ut: [0.0, 20.0, -45.0],
+            gps_accuracy_m: [0.0, 0.0],
+            estimate_differs: false,
+            mission: Vec::new(),
+            rates: LogRates::default(),
+        }
+    }
+}
+
 /// Normalisation constants from the controller's nominal parameters.
 #[derive(Clone, Copy, Debug)]
-struct Scale {
+pub(super) struct Scale {
     /// 4 F_max, N.
-    thrust_n: f64,
+    pub(super) thrust_n: f64,
     /// Largest roll, pitch, yaw torque, N m.
-    torque_nm: [f64; 3],
+    pub(super) torque_nm: [f64; 3],
     /// ω_min, ω_max, rad/s.
-    omega: [f64; 2],
+    pub(super) omega: [f64; 2],
+    /// I_x, I_y, I_z, kg m².
+    pub(super) inertia: [f64; 3],
 }
 
 impl Scale {
@@ -72,11 +117,12 @@ impl Scale {
             thrust_n: 4.0 * f_max,
             torque_nm: [p.arm_length * span, p.arm_length * span, 2.0 * kappa * span],
             omega: [w_min, w_max],
+            inertia: [p.ixx, p.iyy, p.izz],
         }
     }
 }
 
-fn ratio(x: f64, full: f64) -> f64 {
+pub(super) fn ratio(x: f64, full: f64) -> f64 {
     if full > 0.0 {
         x / full
     } else {
@@ -108,17 +154,19 @@ fn parse_switch(text: &str) -> Option<(FlightMode, FlightMode, &str)> {
 
 /// The sink (see the module documentation).
 pub struct UlogSink<W: Write> {
-    writer: UlogWriter<W>,
-    local: LocalFrame,
-    home: GeoPoint,
+    pub(super) writer: UlogWriter<W>,
+    pub(super) local: LocalFrame,
+    pub(super) home: GeoPoint,
     mixer: Mixer,
-    scale: Scale,
+    pub(super) scale: Scale,
     rates: LogRates,
     next_us: [u64; N],
     last_us: [Option<u64>; N],
     last_row: Option<LogRow>,
     status: Status,
     esc_counter: u16,
+    pub(super) cfg: UlogConfig,
+    pub(super) derived: Derived,
 }
 
 impl<W: Write> UlogSink<W> {
@@ -133,24 +181,40 @@ impl<W: Write> UlogSink<W> {
         home: GeoPoint,
         vehicle: &NominalParams,
     ) -> io::Result<Self> {
-        let local =
-            LocalFrame::new(home).map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
+        Self::with_config(w, params, UlogConfig::new(home, vehicle))
+    }
+
+    /// A sink writing to `w` with parameters [`MAV_TYPE`], [`SYS_AUTOSTART`] then `params`,
+    /// for the run described by `cfg`.
+    pub fn with_config(w: W, params: &[(&str, f32)], cfg: UlogConfig) -> io::Result<Self> {
+        let local = LocalFrame::new(cfg.home)
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
         let mut all = Vec::with_capacity(params.len() + 2);
         all.push(("MAV_TYPE", ParamValue::Int(MAV_TYPE)));
         all.push(("SYS_AUTOSTART", ParamValue::Int(SYS_AUTOSTART)));
         all.extend(params.iter().map(|(n, v)| (*n, ParamValue::Float(*v))));
+        let mut subscribed = [true; N];
+        for id in [
+            t::LOCAL_POSITION_GROUNDTRUTH,
+            t::ATTITUDE_GROUNDTRUTH,
+            t::ANGULAR_VELOCITY_GROUNDTRUTH,
+        ] {
+            subscribed[id as usize] = cfg.estimate_differs;
+        }
         Ok(Self {
-            writer: UlogWriter::with_info(w, &all, &UlogInfo::default())?,
+            writer: UlogWriter::with_subscriptions(w, &all, &UlogInfo::default(), &subscribed)?,
             local,
-            home,
-            mixer: Mixer::new(vehicle),
-            scale: Scale::of(vehicle),
-            rates: LogRates::default(),
+            home: cfg.home,
+            mixer: Mixer::new(&cfg.vehicle),
+            scale: Scale::of(&cfg.vehicle),
+            rates: cfg.rates,
             next_us: [0; N],
             last_us: [None; N],
             last_row: None,
             status: Status::default(),
             esc_counter: 0,
+            derived: Derived::default(),
+            cfg,
         })
     }
 
@@ -171,7 +235,7 @@ impl<W: Write> UlogSink<W> {
         if let Some(row) = self.last_row {
             let t_us = micros(row.t);
             for id in 0..N as TopicId {
-                if self.last_us[id as usize] != Some(t_us) {
+                if self.subscribed(id) && self.last_us[id as usize] != Some(t_us) {
                     self.write_topic(id, &row, t_us)?;
                 }
             }
@@ -221,16 +285,73 @@ impl<W: Write> UlogSink<W> {
         ratio(row.u[0], self.scale.thrust_n)
     }
 
-    /// Motor commands in [0, 1] (NaN when disarmed).
+    /// Motor commands in [0, 1] (NaN when disarmed): the controller's rotor-speed commands
+    /// when the row has them, else its mixer on the row's U1..U4.
     fn motor_controls(&self, row: &LogRow) -> [f64; 4] {
         if !row.armed {
             return [f64::NAN; 4];
         }
         let [w_min, w_max] = self.scale.omega;
-        self.mixer
-            .mix(row.u)
-            .rotor_speed
-            .map(|w| ratio(w - w_min, w_max - w_min))
+        let w = if row.w_cmd.iter().all(|w| w.is_finite()) && row.w_cmd != [0.0; 4] {
+            row.w_cmd
+        } else {
+            self.mixer.mix(row.u).rotor_speed
+        };
+        w.map(|w| ratio(w - w_min, w_max - w_min).clamp(0.0, 1.0))
+    }
+
+    /// Whether topic `id` has a subscription in this log.
+    pub(super) fn subscribed(&self, id: TopicId) -> bool {
+        self.cfg.estimate_differs
+            || !matches!(
+                id,
+                t::LOCAL_POSITION_GROUNDTRUTH
+                    | t::ATTITUDE_GROUNDTRUTH
+                    | t::ANGULAR_VELOCITY_GROUNDTRUTH
+            )
+    }
+
+    /// The state the vehicle topics carry: the estimate when it can differ from the truth,
+    /// else the truth ((position, velocity, Euler angles, Euler rates, position valid,
+    /// altitude valid)).
+    fn vehicle_state(&self, row: &LogRow) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3], bool, bool) {
+        if self.cfg.estimate_differs {
+            let e = &row.est;
+            (
+                e.pos,
+                e.vel,
+                e.euler,
+                e.euler_rate,
+                e.position_valid,
+                e.altitude_valid,
+            )
+        } else {
+            (row.pos, row.vel, row.euler, row.euler_rate, true, true)
+        }
+    }
+
+    fn write_local_position(
+        &mut self,
+        id: TopicId,
+        tsec: f64,
+        state: ([f64; 3], [f64; 3], f64, bool, bool),
+    ) -> io::Result<()> {
+        let (pos, vel, yaw, xy_valid, z_valid) = state;
+        let p = frames::enu_to_ned(pos);
+        let v = frames::enu_to_ned(vel);
+        let h = self.home;
+        let (xy, z) = (u8::from(xy_valid), u8::from(z_valid));
+        self.writer
+            .data(id, tsec)
+            .f32s(&p)
+            .f32s(&v)
+            .f32(frames::yaw_enu_to_ned(yaw))
+            .f64(h.lat_deg)
+            .f64(h.lon_deg)
+            .f32(h.alt_m)
+            .u64(0)
+            .bytes(&[xy, z, xy, z, xy, z])
+            .end()
     }
 
     fn write_topic(&mut self, id: TopicId, row: &LogRow, t_us: u64) -> io::Result<()> {
@@ -238,22 +359,16 @@ impl<W: Write> UlogSink<W> {
         let ts = t_us;
         let tsec = row.t;
         let nan3 = [f64::NAN; 3];
+        let (est_pos, est_vel, est_euler, est_rate, pos_valid, alt_valid) =
+            self.vehicle_state(row);
         match id {
-            t::LOCAL_POSITION => {
-                let p = frames::enu_to_ned(row.pos);
-                let v = frames::enu_to_ned(row.vel);
-                let h = self.home;
-                self.writer
-                    .data(id, tsec)
-                    .f32s(&p)
-                    .f32s(&v)
-                    .f32(frames::yaw_enu_to_ned(row.euler[2]))
-                    .f64(h.lat_deg)
-                    .f64(h.lon_deg)
-                    .f32(h.alt_m)
-                    .u64(0)
-                    .bytes(&[1, 1, 1, 1, 1, 1])
-                    .end()
+            t::LOCAL_POSITION => self.write_local_position(
+                id,
+                tsec,
+                (est_pos, est_vel, est_euler[2], pos_valid, alt_valid),
+            ),
+            t::LOCAL_POSITION_GROUNDTRUTH => {
+                self.write_local_position(id, tsec, (row.pos, row.vel, row.euler[2], true, true))
             }
             t::LOCAL_POSITION_SETPOINT => {
                 let p = frames::enu_to_ned(row.pos_ref);
@@ -266,7 +381,7 @@ impl<W: Write> UlogSink<W> {
                     .end()
             }
             t::GLOBAL_POSITION => {
-                let g = self.local.to_geodetic(row.pos);
+                let g = self.local.to_geodetic(est_pos);
                 self.writer
                     .data(id, tsec)
                     .u64(ts)
@@ -276,6 +391,10 @@ impl<W: Write> UlogSink<W> {
                     .end()
             }
             t::ATTITUDE => {
+                let q = frames::quat_ned_from_euler_enu(est_euler);
+                self.writer.data(id, tsec).u64(ts).f32s(&q).end()
+            }
+            t::ATTITUDE_GROUNDTRUTH => {
                 let q = frames::quat_ned_from_euler_enu(row.euler);
                 self.writer.data(id, tsec).u64(ts).f32s(&q).end()
             }
@@ -292,13 +411,15 @@ impl<W: Write> UlogSink<W> {
                     .end()
             }
             t::ANGULAR_VELOCITY => {
+                let w = frames::body_rates_frd(est_euler, est_rate);
+                self.writer.data(id, tsec).u64(ts).f32s(&w).end()
+            }
+            t::ANGULAR_VELOCITY_GROUNDTRUTH => {
                 let w = frames::body_rates_frd(row.euler, row.euler_rate);
                 self.writer.data(id, tsec).u64(ts).f32s(&w).end()
             }
             t::RATES_SETPOINT => {
-                let r = row.euler_rate;
-                let s = &row.sigma;
-                let sp = frames::body_rates_frd(row.euler, [r[0] + s[3], r[1] + s[4], r[2] + s[5]]);
+                let sp = frames::body_rates_frd(est_euler, row.rate_sp);
                 let thrust = self.thrust_fraction(row);
                 self.writer
                     .data(id, tsec)
@@ -392,7 +513,7 @@ impl<W: Write> UlogSink<W> {
                 let g = row.on_ground as u8;
                 self.writer.data(id, tsec).bytes(&[g, g]).end()
             }
-            _ => Ok(()),
+            _ => self.write_more(id, row, t_us),
         }
     }
 }
@@ -411,16 +532,27 @@ pub fn event_level(text: &str) -> LogLevel {
 impl<W: Write> LogSink for UlogSink<W> {
     fn record(&mut self, row: &LogRow) -> io::Result<()> {
         let t_us = micros(row.t);
+        self.derived.observe(row, self.cfg.gravity_mps2);
         self.last_row = Some(*row);
         if self.status.mode != Some(row.mode) {
             self.status.mode = Some(row.mode);
             self.status.nav_since_us = t_us;
         }
         for id in 0..N as TopicId {
+            if !self.subscribed(id) {
+                continue;
+            }
+            // A sensor topic with its model on is written at each new sample, not by interval.
+            if let Some(new) = self.new_sample(id, row) {
+                if new && self.last_us[id as usize] != Some(t_us) {
+                    self.write_topic(id, row, t_us)?;
+                }
+                continue;
+            }
             let changed = match id {
                 t::STATUS => self.status.written != Some(self.status_key(row)),
                 t::LAND_DETECTED => self.status.landed_written != Some(row.on_ground),
-                _ => false,
+                _ => self.changed(id, row),
             };
             if self.due(id, t_us, changed) {
                 self.write_topic(id, row, t_us)?;

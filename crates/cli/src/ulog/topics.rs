@@ -1,9 +1,12 @@
 //! The topics written: PX4's uORB names, field names and types (a subset of the fields of
 //! PX4's `msg/*.msg`, v1.14, in PX4's units and frames), and how often each is logged.
 //!
-//! The intervals follow the spirit of PX4's default logger profile (`logged_topics.cpp`,
-//! `SDLOG_PROFILE` default plus its rate-controller bit): body rates and their setpoints at
-//! 250 Hz, attitude, torque, thrust and actuators at 100 Hz, position at 50 Hz, status at 10 Hz.
+//! The intervals follow PX4's default logger profile (`logged_topics.cpp`, `SDLOG_PROFILE`
+//! default plus its rate-controller bit): body rates and their setpoints at 250 Hz, attitude
+//! and the IMU (`sensor_combined`) at 100 Hz, position, torque, thrust, angular acceleration
+//! and the rate-controller status at 50 Hz, status, actuators, GPS, barometer, magnetometer
+//! and sticks at 10 Hz, switches, the mission triplet and the failsafe flags at 5 Hz. A sensor
+//! whose model is on is written at each of its samples instead.
 //! [`LogRates::Full`] logs every row instead.
 
 use super::format::Format;
@@ -39,6 +42,32 @@ pub const ESC_STATUS: TopicId = 11;
 pub const STATUS: TopicId = 12;
 /// `vehicle_land_detected`.
 pub const LAND_DETECTED: TopicId = 13;
+/// `vehicle_gps_position`.
+pub const GPS_POSITION: TopicId = 14;
+/// `sensor_combined`.
+pub const SENSOR_COMBINED: TopicId = 15;
+/// `vehicle_air_data`.
+pub const AIR_DATA: TopicId = 16;
+/// `vehicle_magnetometer`.
+pub const MAGNETOMETER: TopicId = 17;
+/// `vehicle_angular_acceleration`.
+pub const ANGULAR_ACCELERATION: TopicId = 18;
+/// `manual_control_setpoint`.
+pub const MANUAL_CONTROL: TopicId = 19;
+/// `manual_control_switches`.
+pub const MANUAL_SWITCHES: TopicId = 20;
+/// `position_setpoint_triplet`.
+pub const SETPOINT_TRIPLET: TopicId = 21;
+/// `failsafe_flags`.
+pub const FAILSAFE_FLAGS: TopicId = 22;
+/// `rate_ctrl_status`.
+pub const RATE_CTRL_STATUS: TopicId = 23;
+/// `vehicle_local_position_groundtruth` (written when the estimate can differ from the truth).
+pub const LOCAL_POSITION_GROUNDTRUTH: TopicId = 24;
+/// `vehicle_attitude_groundtruth` (idem).
+pub const ATTITUDE_GROUNDTRUTH: TopicId = 25;
+/// `vehicle_angular_velocity_groundtruth` (idem).
+pub const ANGULAR_VELOCITY_GROUNDTRUTH: TopicId = 26;
 
 /// Number of `actuator_outputs.output` slots (PX4's).
 pub const ACTUATOR_SLOTS: usize = 16;
@@ -67,10 +96,31 @@ pub enum LogRates {
 }
 
 /// Nested formats (types used inside topics), written as 'F' messages before the topics.
-pub const NESTED: [Format; 1] = [Format {
-    name: "esc_report",
-    fields: &[("uint64_t", "timestamp"), ("int32_t", "esc_rpm")],
-}];
+pub const NESTED: [Format; 2] = [
+    Format {
+        name: "esc_report",
+        fields: &[("uint64_t", "timestamp"), ("int32_t", "esc_rpm")],
+    },
+    Format {
+        name: "position_setpoint",
+        fields: &[
+            ("uint64_t", "timestamp"),
+            ("bool", "valid"),
+            ("uint8_t", "type"),
+            ("float", "vx"),
+            ("float", "vy"),
+            ("float", "vz"),
+            ("double", "lat"),
+            ("double", "lon"),
+            ("float", "alt"),
+            ("float", "yaw"),
+            ("bool", "yaw_valid"),
+            ("float", "loiter_radius"),
+            ("float", "acceptance_radius"),
+            ("float", "cruising_speed"),
+        ],
+    },
+];
 
 const fn topic(
     name: &'static str,
@@ -91,33 +141,12 @@ const ATTITUDE_US: u64 = 10_000;
 const POSITION_US: u64 = 20_000;
 /// 10 Hz.
 const STATUS_US: u64 = 100_000;
+/// 5 Hz.
+const SLOW_US: u64 = 200_000;
 
 /// Every topic, indexed by [`TopicId`].
-pub const TOPICS: [Topic; 14] = [
-    topic(
-        "vehicle_local_position",
-        POSITION_US,
-        &[
-            ("uint64_t", "timestamp"),
-            ("float", "x"),
-            ("float", "y"),
-            ("float", "z"),
-            ("float", "vx"),
-            ("float", "vy"),
-            ("float", "vz"),
-            ("float", "heading"),
-            ("double", "ref_lat"),
-            ("double", "ref_lon"),
-            ("float", "ref_alt"),
-            ("uint64_t", "ref_timestamp"),
-            ("bool", "xy_valid"),
-            ("bool", "z_valid"),
-            ("bool", "v_xy_valid"),
-            ("bool", "v_z_valid"),
-            ("bool", "xy_global"),
-            ("bool", "z_global"),
-        ],
-    ),
+pub const TOPICS: [Topic; 27] = [
+    topic("vehicle_local_position", POSITION_US, LOCAL_POSITION_FIELDS),
     topic(
         "vehicle_local_position_setpoint",
         POSITION_US,
@@ -144,15 +173,7 @@ pub const TOPICS: [Topic; 14] = [
             ("float", "alt"),
         ],
     ),
-    topic(
-        "vehicle_attitude",
-        ATTITUDE_US,
-        &[
-            ("uint64_t", "timestamp"),
-            ("uint64_t", "timestamp_sample"),
-            ("float[4]", "q"),
-        ],
-    ),
+    topic("vehicle_attitude", ATTITUDE_US, ATTITUDE_FIELDS),
     topic(
         "vehicle_attitude_setpoint",
         ATTITUDE_US,
@@ -166,15 +187,7 @@ pub const TOPICS: [Topic; 14] = [
             ("float[3]", "thrust_body"),
         ],
     ),
-    topic(
-        "vehicle_angular_velocity",
-        FAST_US,
-        &[
-            ("uint64_t", "timestamp"),
-            ("uint64_t", "timestamp_sample"),
-            ("float[3]", "xyz"),
-        ],
-    ),
+    topic("vehicle_angular_velocity", FAST_US, ANGULAR_VELOCITY_FIELDS),
     topic(
         "vehicle_rates_setpoint",
         FAST_US,
@@ -188,7 +201,7 @@ pub const TOPICS: [Topic; 14] = [
     ),
     topic(
         "vehicle_torque_setpoint",
-        ATTITUDE_US,
+        POSITION_US,
         &[
             ("uint64_t", "timestamp"),
             ("uint64_t", "timestamp_sample"),
@@ -197,7 +210,7 @@ pub const TOPICS: [Topic; 14] = [
     ),
     topic(
         "vehicle_thrust_setpoint",
-        ATTITUDE_US,
+        POSITION_US,
         &[
             ("uint64_t", "timestamp"),
             ("uint64_t", "timestamp_sample"),
@@ -206,7 +219,7 @@ pub const TOPICS: [Topic; 14] = [
     ),
     topic(
         "actuator_motors",
-        ATTITUDE_US,
+        STATUS_US,
         &[
             ("uint64_t", "timestamp"),
             ("uint64_t", "timestamp_sample"),
@@ -216,7 +229,7 @@ pub const TOPICS: [Topic; 14] = [
     ),
     topic(
         "actuator_outputs",
-        ATTITUDE_US,
+        STATUS_US,
         &[
             ("uint64_t", "timestamp"),
             ("uint32_t", "noutputs"),
@@ -264,6 +277,216 @@ pub const TOPICS: [Topic; 14] = [
             ("bool", "ground_contact"),
         ],
     ),
+    topic(
+        "vehicle_gps_position",
+        STATUS_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_sample"),
+            ("uint32_t", "device_id"),
+            ("int32_t", "lat"),
+            ("int32_t", "lon"),
+            ("int32_t", "alt"),
+            ("int32_t", "alt_ellipsoid"),
+            ("float", "s_variance_m_s"),
+            ("float", "c_variance_rad"),
+            ("uint8_t", "fix_type"),
+            ("float", "eph"),
+            ("float", "epv"),
+            ("float", "hdop"),
+            ("float", "vdop"),
+            ("int32_t", "noise_per_ms"),
+            ("uint16_t", "automatic_gain_control"),
+            ("uint8_t", "jamming_state"),
+            ("int32_t", "jamming_indicator"),
+            ("float", "vel_m_s"),
+            ("float", "vel_n_m_s"),
+            ("float", "vel_e_m_s"),
+            ("float", "vel_d_m_s"),
+            ("float", "cog_rad"),
+            ("bool", "vel_ned_valid"),
+            ("int32_t", "timestamp_time_relative"),
+            ("uint64_t", "time_utc_usec"),
+            ("uint8_t", "satellites_used"),
+            ("float", "heading"),
+            ("float", "heading_offset"),
+        ],
+    ),
+    topic(
+        "sensor_combined",
+        ATTITUDE_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("float[3]", "gyro_rad"),
+            ("uint32_t", "gyro_integral_dt"),
+            ("int32_t", "accelerometer_timestamp_relative"),
+            ("float[3]", "accelerometer_m_s2"),
+            ("uint32_t", "accelerometer_integral_dt"),
+            ("uint8_t", "accelerometer_clipping"),
+            ("uint8_t", "gyro_clipping"),
+            ("uint8_t", "accel_calibration_count"),
+            ("uint8_t", "gyro_calibration_count"),
+        ],
+    ),
+    topic(
+        "vehicle_air_data",
+        STATUS_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_sample"),
+            ("uint32_t", "baro_device_id"),
+            ("float", "baro_alt_meter"),
+            ("float", "baro_temp_celcius"),
+            ("float", "baro_pressure_pa"),
+            ("float", "rho"),
+            ("uint8_t", "calibration_count"),
+        ],
+    ),
+    topic(
+        "vehicle_magnetometer",
+        STATUS_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_sample"),
+            ("uint32_t", "device_id"),
+            ("float[3]", "magnetometer_ga"),
+            ("uint8_t", "calibration_count"),
+        ],
+    ),
+    topic(
+        "vehicle_angular_acceleration",
+        POSITION_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_sample"),
+            ("float[3]", "xyz"),
+        ],
+    ),
+    topic(
+        "manual_control_setpoint",
+        STATUS_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_sample"),
+            ("bool", "valid"),
+            ("uint8_t", "data_source"),
+            ("float", "roll"),
+            ("float", "pitch"),
+            ("float", "yaw"),
+            ("float", "throttle"),
+            ("float", "flaps"),
+            ("float", "aux1"),
+            ("float", "aux2"),
+            ("float", "aux3"),
+            ("float", "aux4"),
+            ("float", "aux5"),
+            ("float", "aux6"),
+            ("bool", "sticks_moving"),
+        ],
+    ),
+    topic(
+        "manual_control_switches",
+        SLOW_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_sample"),
+            ("uint8_t", "mode_slot"),
+            ("uint8_t", "arm_switch"),
+            ("uint8_t", "return_switch"),
+            ("uint8_t", "loiter_switch"),
+            ("uint8_t", "offboard_switch"),
+            ("uint8_t", "kill_switch"),
+            ("uint8_t", "gear_switch"),
+            ("uint8_t", "transition_switch"),
+            ("uint8_t", "photo_switch"),
+            ("uint8_t", "video_switch"),
+            ("uint32_t", "switch_changes"),
+        ],
+    ),
+    topic(
+        "position_setpoint_triplet",
+        SLOW_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("position_setpoint", "previous"),
+            ("position_setpoint", "current"),
+            ("position_setpoint", "next"),
+        ],
+    ),
+    topic(
+        "failsafe_flags",
+        SLOW_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint32_t", "mode_req_angular_velocity"),
+            ("uint32_t", "mode_req_attitude"),
+            ("uint32_t", "mode_req_local_alt"),
+            ("uint32_t", "mode_req_local_position"),
+            ("uint32_t", "mode_req_global_position"),
+            ("uint32_t", "mode_req_mission"),
+            ("uint32_t", "mode_req_manual_control"),
+            ("bool", "angular_velocity_invalid"),
+            ("bool", "attitude_invalid"),
+            ("bool", "local_altitude_invalid"),
+            ("bool", "local_position_invalid"),
+            ("bool", "local_velocity_invalid"),
+            ("bool", "global_position_invalid"),
+            ("bool", "auto_mission_missing"),
+            ("bool", "manual_control_signal_lost"),
+            ("bool", "gcs_connection_lost"),
+            ("bool", "mission_failure"),
+        ],
+    ),
+    topic(
+        "rate_ctrl_status",
+        POSITION_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("float", "rollspeed_integ"),
+            ("float", "pitchspeed_integ"),
+            ("float", "yawspeed_integ"),
+            ("float", "wheel_rate_integ"),
+        ],
+    ),
+    topic("vehicle_local_position_groundtruth", POSITION_US, LOCAL_POSITION_FIELDS),
+    topic("vehicle_attitude_groundtruth", ATTITUDE_US, ATTITUDE_FIELDS),
+    topic("vehicle_angular_velocity_groundtruth", FAST_US, ANGULAR_VELOCITY_FIELDS),
+];
+
+/// Fields of `vehicle_local_position` (and its groundtruth twin).
+const LOCAL_POSITION_FIELDS: &[(&str, &str)] = &[
+    ("uint64_t", "timestamp"),
+    ("float", "x"),
+    ("float", "y"),
+    ("float", "z"),
+    ("float", "vx"),
+    ("float", "vy"),
+    ("float", "vz"),
+    ("float", "heading"),
+    ("double", "ref_lat"),
+    ("double", "ref_lon"),
+    ("float", "ref_alt"),
+    ("uint64_t", "ref_timestamp"),
+    ("bool", "xy_valid"),
+    ("bool", "z_valid"),
+    ("bool", "v_xy_valid"),
+    ("bool", "v_z_valid"),
+    ("bool", "xy_global"),
+    ("bool", "z_global"),
+];
+
+/// Fields of `vehicle_attitude` (and its groundtruth twin).
+const ATTITUDE_FIELDS: &[(&str, &str)] = &[
+    ("uint64_t", "timestamp"),
+    ("uint64_t", "timestamp_sample"),
+    ("float[4]", "q"),
+];
+
+/// Fields of `vehicle_angular_velocity` (and its groundtruth twin).
+const ANGULAR_VELOCITY_FIELDS: &[(&str, &str)] = &[
+    ("uint64_t", "timestamp"),
+    ("uint64_t", "timestamp_sample"),
+    ("float[3]", "xyz"),
 ];
 
 /// Payload sizes (after the msg_id) of every topic, indexed by [`TopicId`].

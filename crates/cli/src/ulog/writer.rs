@@ -116,6 +116,17 @@ impl<W: Write> UlogWriter<W> {
     /// messages of `info`, the formats of every topic, the parameters `params`, then one
     /// subscription per topic (msg_id = [`TopicId`], multi_id 0).
     pub fn with_info(w: W, params: &[(&str, ParamValue)], info: &UlogInfo) -> io::Result<Self> {
+        Self::with_subscriptions(w, params, info, &[true; TOPICS.len()])
+    }
+
+    /// As [`Self::with_info`], subscribing only to the topics `subscribed[id]` marks (a topic
+    /// the run has no data for gets its format but no subscription, so readers do not list it).
+    pub fn with_subscriptions(
+        w: W,
+        params: &[(&str, ParamValue)],
+        info: &UlogInfo,
+        subscribed: &[bool; TOPICS.len()],
+    ) -> io::Result<Self> {
         let mut s = Self {
             w,
             buf: Vec::with_capacity(2 * MAX_LOG_STRING + 64),
@@ -138,6 +149,13 @@ impl<W: Write> UlogWriter<W> {
         ] {
             s.write_info(key, value)?;
         }
+        // PX4 v1.14's data format version: integer GPS coordinates (`lat`, `lon` in 1e-7 deg).
+        s.begin(b'I');
+        let key = b"uint32_t ver_data_format";
+        s.buf.push(key.len() as u8);
+        s.buf.extend_from_slice(key);
+        s.buf.extend_from_slice(&1u32.to_le_bytes());
+        s.end()?;
         for f in NESTED.iter().chain(TOPICS.iter().map(|t| &t.format)) {
             s.write_format(f)?;
         }
@@ -145,6 +163,9 @@ impl<W: Write> UlogWriter<W> {
             s.write_param_msg(name, *value)?;
         }
         for (id, t) in TOPICS.iter().enumerate() {
+            if !subscribed[id] {
+                continue;
+            }
             s.begin(b'A');
             s.buf.push(0);
             s.buf.extend_from_slice(&(id as u16).to_le_bytes());

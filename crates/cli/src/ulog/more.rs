@@ -1,0 +1,365 @@
+//! The sink's sensor, pilot, mission and controller-status topics (see [`super::sink`] for
+//! the vehicle topics).
+//!
+//! | topic | from the row |
+//! |---|---|
+//! | `vehicle_gps_position` | with a GPS model: each new fix (its measurement time as `timestamp_sample`, its x, y and velocity; the model measures no height, `alt` is the true altitude AMSL), `fix_type` 3 (0 in a dropout); without: the true position at 10 Hz, `fix_type` 3. `eph`/`epv` the model's 1σ noise (0 for a perfect receiver), `satellites_used` a nominal 10 (no constellation is modelled), `hdop`, `vdop`, `heading` NaN (not modelled), `time_utc_usec` = [`SIM_START_UTC_US`] + t |
+//! | `sensor_combined` | 100 Hz: the IMU model's sample (FRD) with the navigation filter; else an ideal IMU: the true body rates and the specific force Rᵀ(a − g) over the last row interval, a = Δv/Δt (as the IMU model takes it) |
+//! | `vehicle_air_data` | each new barometer sample (10 Hz of the truth without a model): altitude AMSL = home + z; pressure, temperature and density of that altitude in the ISA |
+//! | `vehicle_magnetometer` | each new magnetometer sample (µT / 100 = gauss, FRD) with the filter; else the ideal body field Rᵀ B at 10 Hz, B the scenario's `[sensors.mag] field_ut` |
+//! | `vehicle_angular_acceleration` | 100 Hz: the change of the body rates (FRD) over the last row interval |
+//! | `manual_control_setpoint` | 10 Hz and on a change of the RC link: the sticks of the latest controller update in PX4's convention (roll, pitch as ours, yaw = −ours since PX4's is clockwise, throttle 2 t − 1 ∈ [−1, 1]), `valid` = RC link alive, `data_source` RC |
+//! | `manual_control_switches` | 5 Hz and on a change: `mode_slot` = 1 + the mode the pilot asks for (the scenario's mode schedule is the pilot's mode switch: manual 1, altitude 2, GPS fixed 3, autonomous 4), `arm_switch` on while armed, kill and the others off |
+//! | `position_setpoint_triplet` | 5 Hz and at an item change: in autonomous mode the previous, current and next mission items (lat/lon deg, alt m AMSL; type position, take-off or land); invalid in the other modes |
+//! | `failsafe_flags` | 5 Hz and on a change: each mode's requirements as PX4's `mode_req_*` bit masks (bit = nav_state), and which the estimate does not meet now (`local_position_invalid`, …), RC loss, a missing mission |
+//! | `rate_ctrl_status` | 50 Hz: the attitude STA integrals vᵢ (rad/s²) as a fraction of the largest torque, vᵢ Iᵢ / τ_maxᵢ, FRD (what PX4's rate-integral terms are) |
+
+use std::io::{self, Write};
+
+use supertwist_control::FlightMode;
+use supertwist_sim::LogRow;
+
+use super::sink::{ratio, UlogSink};
+use super::writer::Data;
+use crate::frames::GeoPoint;
+use super::topics::{self as t, TopicId};
+use super::{micros, nav_state};
+use crate::frames;
+
+/// UTC time of the simulation's t = 0 written in `vehicle_gps_position.time_utc_usec`, µs:
+/// 2025-01-01T00:00:00Z, a fixed documented choice (runs stay deterministic; the simulation has
+/// no calendar).
+pub const SIM_START_UTC_US: u64 = 1_735_689_600_000_000;
+
+/// Nominal number of satellites reported (no constellation is modelled).
+pub const NOMINAL_SATELLITES: u8 = 10;
+
+/// PX4 `position_setpoint` types.
+pub mod setpoint_type {
+    /// SETPOINT_TYPE_POSITION.
+    pub const POSITION: u8 = 0;
+    /// SETPOINT_TYPE_TAKEOFF.
+    pub const TAKEOFF: u8 = 3;
+    /// SETPOINT_TYPE_LAND.
+    pub const LAND: u8 = 4;
+}
+
+/// Values derived from successive rows, and what was last written of the change-driven topics.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Derived {
+    /// The previous row: time s, velocity ENU m/s, Euler angles rad, body rates FRD rad/s.
+    prev: Option<(f64, [f64; 3], [f64; 3], [f64; 3])>,
+    /// Ideal specific force over the last row interval, body FLU, m/s².
+    accel_flu: [f64; 3],
+    /// Angular acceleration over the last row interval, body FRD, rad/s².
+    ang_acc_frd: [f64; 3],
+    /// Row interval, s.
+    dt_s: f64,
+    gps_written: Option<u64>,
+    baro_written: Option<u64>,
+    mag_written: Option<u64>,
+    rc_written: Option<bool>,
+    switches_written: Option<(u8, bool)>,
+    switch_changes: u32,
+    triplet_written: Option<(u16, bool)>,
+    failsafe_written: Option<u8>,
+}
+
+/// Z-Y-X rotation of Euler angles (eq. 1), body to world: the columns are the body axes.
+fn rotation(e: [f64; 3]) -> [[f64; 3]; 3] {
+    let (sf, cf) = e[0].sin_cos();
+    let (st, ct) = e[1].sin_cos();
+    let (sp, cp) = e[2].sin_cos();
+    [
+        [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
+        [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
+        [-st, ct * sf, ct * cf],
+    ]
+}
+
+/// Rᵀ v: a world (ENU) vector in the body frame (FLU).
+fn to_body(e: [f64; 3], v: [f64; 3]) -> [f64; 3] {
+    let r = rotation(e);
+    [0, 1, 2].map(|j| r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2])
+}
+
+/// Pressure (Pa), temperature (°C) and density (kg/m³) of the ISA troposphere at altitude `h`
+/// (m AMSL).
+pub fn isa(h: f64) -> (f64, f64, f64) {
+    let temp_k = 288.15 - 0.0065 * h;
+    let p = 101_325.0 * (temp_k / 288.15).powf(5.255_88);
+    (p, temp_k - 273.15, p / (287.053 * temp_k))
+}
+
+impl Derived {
+    /// Takes in the next row (before its topics are written).
+    pub fn observe(&mut self, row: &LogRow, gravity: f64) {
+        let w = frames::body_rates_frd(row.euler, row.euler_rate);
+        if let Some((t0, v0, e0, w0)) = self.prev {
+            let dt = row.t - t0;
+            if dt > 0.0 {
+                let a = [0, 1, 2].map(|k| (row.vel[k] - v0[k]) / dt);
+                self.accel_flu = to_body(e0, [a[0], a[1], a[2] + gravity]);
+                self.ang_acc_frd = [0, 1, 2].map(|k| (w[k] - w0[k]) / dt);
+                self.dt_s = dt;
+            }
+        } else {
+            self.accel_flu = to_body(row.euler, [0.0, 0.0, gravity]);
+        }
+        self.prev = Some((row.t, row.vel, row.euler, w));
+    }
+}
+
+/// `mode_slot` of a mode: 1 + its number (manual 1 … autonomous 4).
+fn mode_slot(mode: FlightMode) -> u8 {
+    1 + nav_state(mode)
+}
+
+/// PX4 `manual_control_switches` positions.
+const SWITCH_ON: u8 = 1;
+const SWITCH_OFF: u8 = 3;
+
+/// `mode_req_*` masks: bit n = nav_state n (MANUAL 0, ALTCTL 1, POSCTL 2, AUTO_MISSION 3).
+const REQ_ALL: u32 = 0b1111;
+const REQ_ALT: u32 = 0b1110;
+const REQ_POS: u32 = 0b1100;
+const REQ_MISSION: u32 = 0b1000;
+const REQ_MANUAL: u32 = 0b0111;
+
+/// Appends one `position_setpoint` (valid, type, position; the rest not set).
+fn position_setpoint<W: Write>(
+    d: Data<'_, W>,
+    ts: u64,
+    valid: bool,
+    ty: u8,
+    g: GeoPoint,
+) -> Data<'_, W> {
+    d.u64(ts)
+        .bytes(&[u8::from(valid), ty])
+        .f32s(&[f64::NAN; 3])
+        .f64(g.lat_deg)
+        .f64(g.lon_deg)
+        .f32(g.alt_m)
+        .f32(f64::NAN)
+        .bytes(&[0])
+        .f32(0.0)
+        .f32(f64::NAN)
+        .f32(-1.0)
+}
+
+impl<W: Write> UlogSink<W> {
+    fn failsafe_bits(&self, row: &LogRow) -> u8 {
+        let (pos, alt) = if self.cfg.estimate_differs {
+            (row.est.position_valid, row.est.altitude_valid)
+        } else {
+            (true, true)
+        };
+        u8::from(!pos) | u8::from(!alt) << 1 | u8::from(!row.rc_valid) << 2
+    }
+
+    /// For a sensor topic whose model is on: whether the row holds a sample not yet written
+    /// (`Some`); `None` for other topics (written at their interval).
+    pub(super) fn new_sample(&self, id: TopicId, row: &LogRow) -> Option<bool> {
+        let s = &row.sensors;
+        let (t, written) = match id {
+            t::GPS_POSITION => (s.gps_t, self.derived.gps_written),
+            t::AIR_DATA => (s.baro_t, self.derived.baro_written),
+            t::MAGNETOMETER => (s.mag_t, self.derived.mag_written),
+            _ => return None,
+        };
+        t.is_finite().then(|| written != Some(micros(t)))
+    }
+
+    /// Whether a change-driven topic changed since it was last written.
+    pub(super) fn changed(&self, id: TopicId, row: &LogRow) -> bool {
+        let d = &self.derived;
+        match id {
+            t::MANUAL_CONTROL => d.rc_written != Some(row.rc_valid),
+            t::MANUAL_SWITCHES => d.switches_written != Some((mode_slot(row.intended_mode), row.armed)),
+            t::SETPOINT_TRIPLET => {
+                d.triplet_written
+                    != Some((row.mission_index, row.mode == FlightMode::Autonomous))
+            }
+            t::FAILSAFE_FLAGS => d.failsafe_written != Some(self.failsafe_bits(row)),
+            _ => false,
+        }
+    }
+
+    /// Writes the topics of this module.
+    pub(super) fn write_more(&mut self, id: TopicId, row: &LogRow, t_us: u64) -> io::Result<()> {
+        let tsec = row.t;
+        let ts = t_us;
+        let s = row.sensors;
+        match id {
+            t::GPS_POSITION => {
+                let model = s.gps_t.is_finite();
+                let (sample_t, xy, vel, valid) = if model {
+                    (s.gps_t, s.gps_pos, s.gps_vel, s.gps_valid)
+                } else {
+                    (row.t, [row.pos[0], row.pos[1]], row.vel, true)
+                };
+                self.derived.gps_written = Some(micros(sample_t));
+                let g = self.local.to_geodetic([xy[0], xy[1], row.pos[2]]);
+                let v = frames::enu_to_ned(vel);
+                let [eph, epv] = self.cfg.gps_accuracy_m;
+                let deg7 = |d: f64| (d * 1e7).round() as i32;
+                let mm = (g.alt_m * 1e3).round() as i32;
+                self.writer
+                    .data(id, tsec)
+                    .u64(micros(sample_t))
+                    .u32(0)
+                    .i32(deg7(g.lat_deg))
+                    .i32(deg7(g.lon_deg))
+                    .i32(mm)
+                    .i32(mm)
+                    .f32(0.0)
+                    .f32(0.0)
+                    .bytes(&[if valid { 3 } else { 0 }])
+                    .f32(eph)
+                    .f32(epv)
+                    .f32s(&[f64::NAN, f64::NAN])
+                    .i32(0)
+                    .u16(0)
+                    .bytes(&[0])
+                    .i32(0)
+                    .f32(v[0].hypot(v[1]))
+                    .f32s(&v)
+                    .f32(v[1].atan2(v[0]))
+                    .bytes(&[u8::from(valid)])
+                    .i32(0)
+                    .u64(SIM_START_UTC_US + micros(sample_t))
+                    .bytes(&[NOMINAL_SATELLITES])
+                    .f32s(&[f64::NAN, f64::NAN])
+                    .end()
+            }
+            t::SENSOR_COMBINED => {
+                let (gyro, accel) = if s.imu_t.is_finite() {
+                    (frames::flu_to_frd(s.gyro), frames::flu_to_frd(s.accel))
+                } else {
+                    (
+                        frames::body_rates_frd(row.euler, row.euler_rate),
+                        frames::flu_to_frd(self.derived.accel_flu),
+                    )
+                };
+                let dt_us = micros(self.derived.dt_s).min(u64::from(u32::MAX)) as u32;
+                self.writer
+                    .data(id, tsec)
+                    .f32s(&gyro)
+                    .u32(dt_us)
+                    .i32(0)
+                    .f32s(&accel)
+                    .u32(dt_us)
+                    .bytes(&[0, 0, 1, 1])
+                    .end()
+            }
+            t::AIR_DATA => {
+                let (sample_t, z) = if s.baro_t.is_finite() {
+                    (s.baro_t, s.baro_z)
+                } else {
+                    (row.t, row.pos[2])
+                };
+                self.derived.baro_written = Some(micros(sample_t));
+                let h = self.home.alt_m + z;
+                let (p, temp, rho) = isa(h);
+                self.writer
+                    .data(id, tsec)
+                    .u64(micros(sample_t))
+                    .u32(0)
+                    .f32s(&[h, temp, p, rho])
+                    .bytes(&[1])
+                    .end()
+            }
+            t::MAGNETOMETER => {
+                let (sample_t, flu) = if s.mag_t.is_finite() {
+                    (s.mag_t, s.mag)
+                } else {
+                    (row.t, to_body(row.euler, self.cfg.mag_field_ut))
+                };
+                self.derived.mag_written = Some(micros(sample_t));
+                let ga = frames::flu_to_frd(flu).map(|b| b / 100.0);
+                self.writer
+                    .data(id, tsec)
+                    .u64(micros(sample_t))
+                    .u32(0)
+                    .f32s(&ga)
+                    .bytes(&[1])
+                    .end()
+            }
+            t::ANGULAR_ACCELERATION => {
+                let a = self.derived.ang_acc_frd;
+                self.writer.data(id, tsec).u64(ts).f32s(&a).end()
+            }
+            t::MANUAL_CONTROL => {
+                self.derived.rc_written = Some(row.rc_valid);
+                let [r, p, y, thr] = row.sticks;
+                let moving = [r, p, y].iter().any(|v| v.abs() > 0.05);
+                self.writer
+                    .data(id, tsec)
+                    .u64(ts)
+                    .bytes(&[u8::from(row.rc_valid), 1])
+                    .f32s(&[r, p, -y, 2.0 * thr - 1.0, 0.0])
+                    .f32s(&[0.0; 6])
+                    .bytes(&[u8::from(moving)])
+                    .end()
+            }
+            t::MANUAL_SWITCHES => {
+                let key = (mode_slot(row.intended_mode), row.armed);
+                if self.derived.switches_written.is_some_and(|k| k != key) {
+                    self.derived.switch_changes += 1;
+                }
+                self.derived.switches_written = Some(key);
+                let arm = if row.armed { SWITCH_ON } else { SWITCH_OFF };
+                self.writer
+                    .data(id, tsec)
+                    .u64(ts)
+                    .bytes(&[key.0, arm, SWITCH_OFF, SWITCH_OFF, SWITCH_OFF, SWITCH_OFF])
+                    .bytes(&[0, 0, 0, 0])
+                    .u32(self.derived.switch_changes)
+                    .end()
+            }
+            t::SETPOINT_TRIPLET => {
+                let auto = row.mode == FlightMode::Autonomous;
+                self.derived.triplet_written = Some((row.mission_index, auto));
+                let i = usize::from(row.mission_index);
+                let sp = [i.checked_sub(1), Some(i), Some(i + 1)].map(|index| {
+                    match index.and_then(|k| self.cfg.mission.get(k)).filter(|_| auto) {
+                        Some((target, ty)) => (true, *ty, self.local.to_geodetic(*target)),
+                        None => (false, setpoint_type::POSITION, self.home),
+                    }
+                });
+                let mut d = self.writer.data(id, tsec);
+                for (valid, ty, g) in sp {
+                    d = position_setpoint(d, ts, valid, ty, g);
+                }
+                d.end()
+            }
+            t::FAILSAFE_FLAGS => {
+                let bits = self.failsafe_bits(row);
+                self.derived.failsafe_written = Some(bits);
+                let (pos_lost, alt_lost, rc_lost) = (bits & 1, bits >> 1 & 1, bits >> 2 & 1);
+                let no_mission = u8::from(self.cfg.mission.is_empty());
+                self.writer
+                    .data(id, tsec)
+                    .u32(REQ_ALL)
+                    .u32(REQ_ALL)
+                    .u32(REQ_ALT)
+                    .u32(REQ_POS)
+                    .u32(REQ_MISSION)
+                    .u32(REQ_MISSION)
+                    .u32(REQ_MANUAL)
+                    .bytes(&[
+                        0, 0, alt_lost, pos_lost, pos_lost, pos_lost, no_mission, rc_lost, 0, 0,
+                    ])
+                    .end()
+            }
+            t::RATE_CTRL_STATUS => {
+                let v = &row.sta_integral;
+                let (i, m) = (self.scale.inertia, self.scale.torque_nm);
+                let flu = [0, 1, 2].map(|k| ratio(v[3 + k] * i[k], m[k]));
+                let frd = frames::flu_to_frd(flu);
+                self.writer.data(id, tsec).f32s(&frd).f32(0.0).end()
+            }
+            _ => Ok(()),
+        }
+    }
+}
