@@ -1,14 +1,17 @@
 //! The default flight's `log.ulg`, read with pyulog, carries every topic and field that Flight
-//! Review plots for a multicopter, with PX4's type and plausible values (finite, in range, and
-//! equal to `log.csv` where both hold the quantity); the topics whose data the run does not have
-//! are absent rather than faked; the file is at most 8 MB.
+//! Review plots for a multicopter (main page, PID analysis, GPS map and 3D view), with PX4's
+//! type and plausible values (finite, in range, and equal to `log.csv` where both hold the
+//! quantity); the topics whose data the run does not have are absent rather than faked; the
+//! file is at most 8 MB. On the sensors scenario (a navigation filter in the loop) the vehicle
+//! topics carry the estimate and the `*_groundtruth` topics the truth, as PX4 SITL logs them.
 //!
 //! The fact table below was written from Flight Review's plotting code (`app/plot_app/`:
 //! `configured_plots.py` for the main page, `pid_analysis_plots.py` with `rate_response.py` and
 //! `gyro_filter_analysis.py` for the PID analysis page, `plotted_tables.py` for the title and the
 //! info table, `plotting.py` for the map, `helper.py` for the vehicle type and the thrust and
-//! torque setpoints, `tornado_handlers/three_d.py` for the 3D view). Field types are PX4 v1.14's
-//! `msg/*.msg`.
+//! torque setpoints and the GPS fields, `tornado_handlers/three_d.py` for the 3D view; the topic
+//! list is `helper.load_ulog_file`'s message filter). Field types are PX4 v1.14's `msg/*.msg`
+//! (`vehicle_gps_position` with integer `lat`/`lon`/`alt`, read as such for `ver_data_format` < 2).
 
 #[path = "py/pyenv.rs"]
 mod pyenv;
@@ -251,49 +254,184 @@ const FACTS: &[Fact] = &[
         Range(0.0, 1.0),
         "gyro_filter_analysis.get_flying_intervals (PID analysis windows)",
     ),
-];
-
-/// Topics Flight Review reads that the run has no data for yet: they must be absent (not
-/// faked). Each names what is missing.
-const LEFT_OUT: &[(&str, &str)] = &[
     (
         "vehicle_gps_position",
-        "no GNSS receiver model output in the run (map, 3D view, GPS plots)",
-    ),
-    ("sensor_combined", "no IMU samples in the run"),
-    ("vehicle_air_data", "no barometer samples"),
-    ("vehicle_magnetometer", "no magnetometer samples"),
-    ("battery_status", "no battery model"),
-    ("estimator_status", "no navigation filter"),
-    (
-        "vehicle_local_position_groundtruth",
-        "no filter yet: vehicle_local_position is the truth",
+        &["lat"],
+        "int32_t",
+        Range(-90e7, 90e7),
+        "plotting.plot_map, leaflet, three_d: track (1e-7 deg)",
     ),
     (
-        "vehicle_attitude_groundtruth",
-        "no filter yet: vehicle_attitude is the truth",
+        "vehicle_gps_position",
+        &["lon"],
+        "int32_t",
+        Range(-180e7, 180e7),
+        "plotting.plot_map, leaflet, three_d: track (1e-7 deg)",
     ),
-    ("vehicle_angular_velocity_groundtruth", "no filter yet"),
+    (
+        "vehicle_gps_position",
+        &["alt"],
+        "int32_t",
+        Range(-500e3, 9000e3),
+        "configured_plots: GPS altitude; three_d (mm AMSL)",
+    ),
+    (
+        "vehicle_gps_position",
+        &["fix_type", "satellites_used"],
+        "uint8_t",
+        Range(3.0, 10.0),
+        "plot_map and three_d: fixes > 2; configured_plots: GPS uncertainty",
+    ),
+    (
+        "vehicle_gps_position",
+        &["eph", "epv"],
+        "float",
+        Range(0.0, 50.0),
+        "configured_plots: GPS uncertainty",
+    ),
+    (
+        "vehicle_gps_position",
+        &["noise_per_ms", "jamming_indicator"],
+        "int32_t",
+        Range(0.0, 0.0),
+        "configured_plots: GPS noise and jamming",
+    ),
+    (
+        "vehicle_gps_position",
+        &["time_utc_usec"],
+        "uint64_t",
+        Range(1.7e15, 1.8e15),
+        "three_d: UTC offset; plotted_tables: flight date",
+    ),
+    (
+        "vehicle_gps_position",
+        &["vel_m_s"],
+        "float",
+        Range(0.0, 50.0),
+        "configured_plots: ground speed (from GPS)",
+    ),
+    (
+        "sensor_combined",
+        &[
+            "accelerometer_m_s2[0]",
+            "accelerometer_m_s2[1]",
+            "accelerometer_m_s2[2]",
+        ],
+        "float",
+        Range(-60.0, 60.0),
+        "configured_plots: raw acceleration, acceleration PSD, sampling regularity",
+    ),
+    (
+        "sensor_combined",
+        &["gyro_rad[0]", "gyro_rad[1]", "gyro_rad[2]"],
+        "float",
+        Range(-35.0, 35.0),
+        "configured_plots: raw angular speed",
+    ),
+    (
+        "vehicle_air_data",
+        &["baro_alt_meter"],
+        "float",
+        Range(-500.0, 9000.0),
+        "configured_plots: barometer altitude",
+    ),
+    (
+        "vehicle_magnetometer",
+        &[
+            "magnetometer_ga[0]",
+            "magnetometer_ga[1]",
+            "magnetometer_ga[2]",
+        ],
+        "float",
+        Range(-1.0, 1.0),
+        "configured_plots: raw magnetic field, thrust and magnetic field",
+    ),
+    (
+        "vehicle_angular_acceleration",
+        XYZ,
+        "float",
+        Range(-1e3, 1e3),
+        "configured_plots: angular acceleration FFT and PSD",
+    ),
     (
         "manual_control_setpoint",
-        "the sticks are not in the log row",
+        &["roll", "pitch", "yaw", "throttle", "aux1", "aux2"],
+        "float",
+        Range(-1.0, 1.0),
+        "configured_plots: manual control inputs; three_d: sticks",
     ),
     (
         "manual_control_switches",
-        "the mode switch positions are not in the log row",
+        &["mode_slot"],
+        "uint8_t",
+        Range(1.0, 4.0),
+        "configured_plots: flight mode switch",
+    ),
+    (
+        "manual_control_switches",
+        &["kill_switch"],
+        "uint8_t",
+        Range(3.0, 3.0),
+        "configured_plots: kill switch (3 = off)",
     ),
     (
         "position_setpoint_triplet",
-        "the mission item index is not in the log row",
+        &["current.lat"],
+        "double",
+        Range(-90.0, 90.0),
+        "plotting.plot_map: mission setpoints",
+    ),
+    (
+        "position_setpoint_triplet",
+        &["current.lon"],
+        "double",
+        Range(-180.0, 180.0),
+        "plotting.plot_map: mission setpoints",
+    ),
+    (
+        "position_setpoint_triplet",
+        &["current.alt"],
+        "float",
+        Range(-500.0, 9000.0),
+        "configured_plots: altitude setpoint",
     ),
     (
         "rate_ctrl_status",
-        "the STA integrals are not in the log row",
+        &["rollspeed_integ", "pitchspeed_integ", "yawspeed_integ"],
+        "float",
+        Range(-1.0, 1.0),
+        "configured_plots and pid_analysis: rate integral (*100)",
     ),
     (
         "failsafe_flags",
-        "the per-check failsafe conditions are not in the log row",
+        &[
+            "local_position_invalid",
+            "local_altitude_invalid",
+            "manual_control_signal_lost",
+        ],
+        "bool",
+        Range(0.0, 1.0),
+        "helper.load_ulog_file: failsafe flags",
     ),
+];
+
+/// Topics Flight Review reads that the default run has no data for: they must be absent (not
+/// faked). Each names what is missing.
+const LEFT_OUT: &[(&str, &str)] = &[
+    ("battery_status", "no battery model in this run"),
+    (
+        "estimator_status",
+        "no navigation filter in the default run (and the filter exposes no innovations)",
+    ),
+    (
+        "vehicle_local_position_groundtruth",
+        "no filter: vehicle_local_position is the truth",
+    ),
+    (
+        "vehicle_attitude_groundtruth",
+        "no filter: vehicle_attitude is the truth",
+    ),
+    ("vehicle_angular_velocity_groundtruth", "no filter"),
     ("input_rc", "no RC receiver model"),
 ];
 
@@ -375,18 +513,23 @@ impl Log {
             .1
     }
 
-    /// (csv row, ulog sample index) of every sample of `topic`, matched by timestamp.
+    /// (csv row, ulog sample index) of the samples of `topic` that have a `log.csv` row at
+    /// their timestamp (log.csv is at 100 Hz, the ULog at its per-topic rates); at least a
+    /// fifth of the samples must have one (every sample of a topic at 100 Hz or slower).
     fn matched<'a>(&self, topic: &str, rows: &'a HashMap<u64, LogRow>) -> Vec<(&'a LogRow, usize)> {
         let ts = self.series(topic, "timestamp");
-        ts.iter()
+        let m: Vec<(&LogRow, usize)> = ts
+            .iter()
             .enumerate()
-            .map(|(i, t)| {
-                let row = rows
-                    .get(&(*t as u64))
-                    .unwrap_or_else(|| panic!("{topic} sample at {t} µs has no log.csv row"));
-                (row, i)
-            })
-            .collect()
+            .filter_map(|(i, t)| rows.get(&(*t as u64)).map(|row| (row, i)))
+            .collect();
+        assert!(
+            m.len() * 5 >= ts.len(),
+            "{topic}: {} of {} samples at a log.csv row",
+            m.len(),
+            ts.len()
+        );
+        m
     }
 }
 
@@ -498,8 +641,16 @@ fn default_flight_ulog_has_what_flight_review_reads() {
         ("vehicle_angular_velocity", 4_000.0),
         ("vehicle_rates_setpoint", 4_000.0),
         ("vehicle_attitude", 10_000.0),
+        ("sensor_combined", 10_000.0),
         ("vehicle_local_position", 20_000.0),
+        ("vehicle_torque_setpoint", 20_000.0),
+        ("rate_ctrl_status", 20_000.0),
         ("esc_status", 100_000.0),
+        ("actuator_motors", 100_000.0),
+        ("vehicle_gps_position", 100_000.0),
+        ("vehicle_magnetometer", 100_000.0),
+        ("manual_control_setpoint", 100_000.0),
+        ("position_setpoint_triplet", 200_000.0),
     ] {
         let ts = log.series(topic, "timestamp");
         let mut d: Vec<f64> = ts.windows(2).map(|w| w[1] - w[0]).collect();
@@ -582,6 +733,76 @@ fn default_flight_ulog_has_what_flight_review_reads() {
             );
         }
     }
+    // The rate setpoint is the row's Euler-rate setpoint as body FRD rates.
+    for (row, i) in log.matched("vehicle_rates_setpoint", &rows) {
+        let sp = frames::body_rates_frd(row.euler, row.rate_sp);
+        for (k, a) in ["roll", "pitch", "yaw"].iter().enumerate() {
+            assert!(
+                close(log.series("vehicle_rates_setpoint", a)[i], sp[k], 1e-5),
+                "rate setpoint {a} at {}",
+                row.t
+            );
+        }
+    }
+    // The motors are the controller's own rotor commands, normalised.
+    let (w_min, w_max) = (nominal.omega_min, nominal.omega_max);
+    for (row, i) in log.matched("actuator_motors", &rows) {
+        for k in 0..4 {
+            let c = log.series("actuator_motors", &format!("control[{k}]"))[i];
+            if row.armed {
+                let want = ((row.w_cmd[k] - w_min) / (w_max - w_min)).clamp(0.0, 1.0);
+                assert!(close(c, want, 1e-5), "motor {k} at {}: {c} vs {want}", row.t);
+            }
+        }
+    }
+    // The GPS track is the flight: lat/lon of the logged position (a perfect receiver here).
+    let home = Scenario::forest_fire().home();
+    let local = frames::LocalFrame::new(home).unwrap();
+    for (row, i) in log.matched("vehicle_gps_position", &rows) {
+        let g = local.to_geodetic(row.pos);
+        let lat = log.series("vehicle_gps_position", "lat")[i] * 1e-7;
+        let lon = log.series("vehicle_gps_position", "lon")[i] * 1e-7;
+        let alt = log.series("vehicle_gps_position", "alt")[i] * 1e-3;
+        assert!((lat - g.lat_deg).abs() < 2e-7, "lat at {}", row.t);
+        assert!((lon - g.lon_deg).abs() < 2e-7, "lon at {}", row.t);
+        assert!((alt - g.alt_m).abs() < 2e-3, "alt at {}", row.t);
+    }
+    // Sticks in PX4's convention: throttle 2 t − 1, yaw clockwise.
+    for (row, i) in log.matched("manual_control_setpoint", &rows) {
+        let m = |f: &str| log.series("manual_control_setpoint", f)[i];
+        assert!(close(m("roll"), row.sticks[0], 1e-6));
+        assert!(close(m("pitch"), row.sticks[1], 1e-6));
+        assert!(close(m("yaw"), -row.sticks[2], 1e-6));
+        assert!(close(m("throttle"), 2.0 * row.sticks[3] - 1.0, 1e-6));
+    }
+    // The ideal IMU: the true body rates; at rest on the ground, the specific force is g up.
+    for (row, i) in log.matched("sensor_combined", &rows) {
+        let w = frames::body_rates_frd(row.euler, row.euler_rate);
+        for (k, wk) in w.iter().enumerate() {
+            let g = log.series("sensor_combined", &format!("gyro_rad[{k}]"))[i];
+            assert!(close(g, *wk, 1e-5), "gyro {k} at {}", row.t);
+        }
+        if row.on_ground && row.vel.iter().all(|v| v.abs() < 1e-9) && row.t > 0.0 {
+            let az = log.series("sensor_combined", "accelerometer_m_s2[2]")[i];
+            assert!((az + 9.81).abs() < 0.05, "az {az} at rest at {}", row.t);
+        }
+    }
+    // The mission triplet is valid exactly in autonomous mode, its current item the row's.
+    let items = Scenario::forest_fire().mission_items();
+    let mut valid_seen = false;
+    for (row, i) in log.matched("position_setpoint_triplet", &rows) {
+        let valid = log.series("position_setpoint_triplet", "current.valid")[i] == 1.0;
+        let auto = row.mode.name() == "autonomous" && usize::from(row.mission_index) < items.len();
+        assert_eq!(valid, auto, "triplet validity at {}", row.t);
+        if valid {
+            valid_seen = true;
+            let m = items[usize::from(row.mission_index)].target;
+            let g = local.to_geodetic([m.x, m.y, m.z]);
+            let lat = log.series("position_setpoint_triplet", "current.lat")[i];
+            assert!((lat - g.lat_deg).abs() < 1e-9, "current item at {}", row.t);
+        }
+    }
+    assert!(valid_seen, "the mission shows in the triplet");
     let mut flew = false;
     for (row, i) in log.matched("vehicle_status", &rows) {
         let nav = log.series("vehicle_status", "nav_state")[i];
@@ -631,6 +852,113 @@ fn default_flight_ulog_has_what_flight_review_reads() {
             (c - t * 1e6).abs() <= 1.0,
             "nav_state change at {c} µs, switch at {t} s"
         );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The rows of a `log.csv` of any layout, by timestamp (µs).
+fn csv_rows(path: &Path) -> (supertwist_sim::CsvLayout, HashMap<u64, LogRow>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let layout = supertwist_sim::CsvLayout::from_header(lines.next().unwrap()).unwrap();
+    let rows = lines
+        .map(|l| {
+            let r = LogRow::parse_csv_line_as(layout, l).unwrap();
+            ((r.t * 1e6).round() as u64, r)
+        })
+        .collect();
+    (layout, rows)
+}
+
+#[test]
+fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
+    let venv = pyenv::venv();
+    let dir = common::scratch("ulog-groundtruth");
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/forest_fire_sensors.toml");
+    let o = common::supertwist(&dir, &["run", scenario.to_str().unwrap(), "--out", "o", "-q"]);
+    let (out, err) = common::text(&o);
+    assert!(o.status.success(), "{out}\n{err}");
+    let json = dir.join("dump.json");
+    run_python(
+        &venv,
+        "ulog_dump.py",
+        &[dir.join("o/log.ulg").to_str().unwrap(), json.to_str().unwrap()],
+    );
+    let log = load(&json);
+    let (layout, rows) = csv_rows(&dir.join("o/log.csv"));
+    assert!(layout.estimate && layout.sensors, "log.csv has the estimate and the sensors");
+
+    for topic in [
+        "vehicle_local_position_groundtruth",
+        "vehicle_attitude_groundtruth",
+        "vehicle_angular_velocity_groundtruth",
+    ] {
+        assert!(log.topics.contains_key(topic), "{topic} missing");
+    }
+    // vehicle_local_position is the estimate, its groundtruth the truth; they differ, a little.
+    let mut largest = 0.0_f64;
+    for (row, i) in log.matched("vehicle_local_position", &rows) {
+        let est = frames::enu_to_ned(row.est.pos);
+        let truth = frames::enu_to_ned(row.pos);
+        for (k, a) in ["x", "y", "z"].iter().enumerate() {
+            assert!(close(log.series("vehicle_local_position", a)[i], est[k], 1e-6));
+            largest = largest.max((est[k] - truth[k]).abs());
+        }
+    }
+    for (row, i) in log.matched("vehicle_local_position_groundtruth", &rows) {
+        let truth = frames::enu_to_ned(row.pos);
+        for (k, a) in ["x", "y", "z"].iter().enumerate() {
+            let v = log.series("vehicle_local_position_groundtruth", a)[i];
+            assert!(close(v, truth[k], 1e-6));
+        }
+    }
+    assert!(
+        largest > 1e-3 && largest < 2.0,
+        "estimate against truth: largest difference {largest} m"
+    );
+    for (row, i) in log.matched("vehicle_attitude_groundtruth", &rows) {
+        let q = frames::quat_ned_from_euler_enu(row.euler);
+        for (k, qk) in q.iter().enumerate() {
+            let v = log.series("vehicle_attitude_groundtruth", &format!("q[{k}]"))[i];
+            assert!(close(v, *qk, 1e-6));
+        }
+    }
+    // The GPS topic is the receiver model's: one sample per fix (10 Hz), each dated by its
+    // measurement, that fix's position; eph its 0.3 m noise.
+    let gps_t = log.series("vehicle_gps_position", "timestamp_sample");
+    let n = gps_t.len();
+    assert!((790..=812).contains(&n), "{n} GPS samples in 80 s at 10 Hz");
+    assert!(
+        log.series("vehicle_gps_position", "eph")
+            .iter()
+            .all(|e| (e - 0.3).abs() < 1e-6),
+        "eph is the model's noise"
+    );
+    let home = Scenario::forest_fire().home();
+    let local = frames::LocalFrame::new(home).unwrap();
+    let mut fixes = 0;
+    for (row, i) in log.matched("vehicle_gps_position", &rows) {
+        assert_eq!(gps_t[i], (row.sensors.gps_t * 1e6).round(), "fix time at {}", row.t);
+        let g = local.to_geodetic([row.sensors.gps_pos[0], row.sensors.gps_pos[1], row.pos[2]]);
+        let lat = log.series("vehicle_gps_position", "lat")[i] * 1e-7;
+        assert!((lat - g.lat_deg).abs() < 2e-7, "fix latitude at {}", row.t);
+        fixes += 1;
+    }
+    assert!(fixes > 100, "{fixes} fixes matched");
+    // The barometer at its 50 Hz, the magnetometer at its 100 Hz, the IMU the model's.
+    let baro = log.series("vehicle_air_data", "timestamp").len();
+    assert!((3990..=4010).contains(&baro), "{baro} barometer samples");
+    let mag = log.series("vehicle_magnetometer", "timestamp").len();
+    assert!((7990..=8010).contains(&mag), "{mag} magnetometer samples");
+    for (row, i) in log.matched("sensor_combined", &rows) {
+        if row.sensors.imu_t.is_nan() {
+            continue;
+        }
+        let g = frames::flu_to_frd(row.sensors.gyro);
+        for (k, gk) in g.iter().enumerate() {
+            let v = log.series("sensor_combined", &format!("gyro_rad[{k}]"))[i];
+            assert!(close(v, *gk, 1e-5), "gyro {k} at {}", row.t);
+        }
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

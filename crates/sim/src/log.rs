@@ -917,6 +917,105 @@ mod tests {
     #[test]
     fn header_has_one_name_per_column() {
         assert_eq!(LogRow::CSV_HEADER.split(',').count(), CSV_COLUMNS);
+        assert_eq!(ESTIMATE_COLUMNS.split(',').count(), ESTIMATE_COLUMN_COUNT);
+        assert_eq!(SENSOR_COLUMNS.split(',').count(), SENSOR_COLUMN_COUNT);
+        for layout in CsvLayout::ALL {
+            let header = layout.header();
+            assert_eq!(header.split(',').count(), layout.columns());
+            assert_eq!(CsvLayout::from_header(&header), Ok(layout));
+            let mut names: Vec<&str> = header.split(',').collect();
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(names.len(), layout.columns(), "no name twice");
+        }
+        let err = CsvLayout::from_header("t,mode,x").unwrap_err();
+        assert!(err.contains("est_x") && err.contains("gps_t"), "{err}");
+    }
+
+    #[test]
+    fn every_layout_parses_back_to_its_row() {
+        let mut row = LogRow::ZERO;
+        row.t = 12.345;
+        row.mode = FlightMode::Autonomous;
+        row.known = [0.1, -0.2, 9.81, 1e-7, 2.5, -3.0];
+        row.virtual_control = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        row.rate_sp = [0.01, -0.02, 0.03];
+        row.w_cmd = [500.0, 501.5, 502.25, 503.125];
+        row.sticks = [0.1, -0.1, 0.25, 0.75];
+        row.rc_valid = false;
+        row.mission_index = 7;
+        row.est = EstimateRow {
+            pos: [1.0, 2.0, 3.0],
+            vel: [0.1, 0.2, 0.3],
+            euler: [0.01, 0.02, 0.03],
+            euler_rate: [0.001, 0.002, 0.003],
+            position_valid: true,
+            altitude_valid: false,
+        };
+        row.sensors = SensorSamples {
+            gps_t: 12.3,
+            gps_pos: [1.1, 2.1],
+            gps_vel: [0.11, 0.21, 0.31],
+            gps_valid: true,
+            baro_t: 12.34,
+            baro_z: 3.05,
+            mag_t: 12.34,
+            mag: [20.0, 1.0, -45.0],
+            imu_t: 12.345,
+            gyro: [0.1, 0.2, 0.3],
+            accel: [0.0, 0.1, 9.8],
+        };
+        for layout in CsvLayout::ALL {
+            let mut line = Vec::new();
+            row.write_csv_as(layout, &mut line).unwrap();
+            let mut appended = Vec::new();
+            row.append_csv_as(layout, &mut appended);
+            assert_eq!(line, appended);
+            let text = String::from_utf8(line).unwrap();
+            assert_eq!(text.split(',').count(), layout.columns());
+            let back = LogRow::parse_csv_line_as(layout, &text).unwrap();
+            assert_eq!(back.known, row.known);
+            assert_eq!(back.virtual_control, row.virtual_control);
+            assert_eq!(back.rate_sp, row.rate_sp);
+            assert_eq!(back.w_cmd, row.w_cmd);
+            assert_eq!(back.sticks, row.sticks);
+            assert_eq!((back.rc_valid, back.mission_index), (false, 7));
+            assert!(back.sta_integral.iter().all(|v| v.is_nan()), "not in the CSV");
+            assert_eq!(back.intended_mode, row.mode);
+            if layout.estimate {
+                assert_eq!(back.est, row.est);
+            } else {
+                assert!(back.est.pos[0].is_nan());
+            }
+            if layout.sensors {
+                assert_eq!(back.sensors.gps_pos, row.sensors.gps_pos);
+                assert_eq!(back.sensors.gps_vel, row.sensors.gps_vel);
+                assert_eq!(back.sensors.gps_t, row.sensors.gps_t);
+                assert_eq!(back.sensors.baro_z, row.sensors.baro_z);
+                assert_eq!(back.sensors.mag, row.sensors.mag);
+                assert_eq!(back.sensors.gyro, row.sensors.gyro);
+                assert_eq!(back.sensors.accel, row.sensors.accel);
+                assert!(back.sensors.gps_valid);
+            } else {
+                assert!(back.sensors.gps_t.is_nan());
+            }
+            // A line of another layout is refused by its column count.
+            let other = CsvLayout {
+                estimate: !layout.estimate,
+                ..layout
+            };
+            assert!(LogRow::parse_csv_line_as(other, &text).is_err());
+        }
+    }
+
+    #[test]
+    fn an_item_column_that_is_not_an_index_is_refused() {
+        let mut buf = Vec::new();
+        LogRow::ZERO.write_csv(&mut buf).unwrap();
+        let line = String::from_utf8(buf).unwrap();
+        let bad = format!("{},2.5\n", line.trim_end().rsplit_once(',').unwrap().0);
+        let err = LogRow::parse_csv_line(&bad).unwrap_err();
+        assert!(err.contains("column `item`"), "{err}");
     }
 
     #[test]

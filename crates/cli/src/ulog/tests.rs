@@ -119,17 +119,24 @@ fn formats_subscriptions_and_data_sizes_agree() {
             )
         })
         .collect();
-    assert_eq!(subs.len(), TOPICS.len());
+    // Perfect sensors: no groundtruth topics (the vehicle topics are the truth).
+    let groundtruth = TOPICS
+        .iter()
+        .filter(|t| t.format.name.ends_with("_groundtruth"))
+        .count();
+    assert_eq!(groundtruth, 3);
+    assert_eq!(subs.len(), TOPICS.len() - groundtruth);
     for (id, name) in &subs {
         assert_eq!(TOPICS[*id as usize].format.name, *name);
+        assert!(!name.ends_with("_groundtruth"));
     }
-    // One row: every topic once, each with its format's size.
+    // One row: every subscribed topic once, each with its format's size.
     let data: Vec<&[u8]> = msgs
         .iter()
         .filter(|(ty, _)| *ty == b'D')
         .map(|(_, p)| *p)
         .collect();
-    assert_eq!(data.len(), TOPICS.len());
+    assert_eq!(data.len(), subs.len());
     for p in data {
         let id = u16::from_le_bytes([p[0], p[1]]) as usize;
         assert_eq!(p.len() - 2, TOPICS[id].format.size(&NESTED), "topic {id}");
@@ -216,12 +223,14 @@ fn hover_gives_balanced_motors_and_zero_torque() {
 }
 
 #[test]
-fn rate_setpoint_adds_sigma_to_the_rates() {
+fn rate_setpoint_is_the_rows_euler_rate_setpoint_in_body_frd() {
     let mut s = sink();
     let mut row = hover_row(0.0);
     row.euler = [0.0; 3];
     row.euler_rate = [0.1, 0.0, 0.0];
     row.sigma = [0.0, 0.0, 0.0, 0.2, 0.3, 0.0];
+    // The engine's Θ̇ + σ_{φ,θ,ψ}.
+    row.rate_sp = [0.3, 0.3, 0.0];
     s.record(&row).unwrap();
     let b = s.finish().unwrap();
     let msgs = messages(&b);
@@ -376,4 +385,111 @@ fn format_offsets_count_nested_types() {
     assert_eq!(f.offset_of("b", &NESTED), Some(8 + 24));
     assert_eq!(f.size(&NESTED), 33);
     assert_eq!(f.offset_of("nope", &NESTED), None);
+}
+
+/// A sink whose estimate differs from the truth (a navigation filter).
+fn filter_sink() -> UlogSink<Vec<u8>> {
+    let mut cfg = UlogConfig::new(GeoPoint::DEFAULT_HOME, &nominal());
+    cfg.estimate_differs = true;
+    cfg.mission = vec![([0.0, 0.0, 5.0], 3), ([10.0, 0.0, 5.0], 0), ([10.0, 0.0, 0.0], 4)];
+    UlogSink::with_config(Vec::new(), &[], cfg).unwrap()
+}
+
+#[test]
+fn with_a_filter_the_vehicle_topics_carry_the_estimate_and_groundtruth_the_truth() {
+    let mut s = filter_sink();
+    let mut row = hover_row(0.0);
+    row.est.pos = [1.5, 2.0, 3.0];
+    row.est.position_valid = true;
+    row.est.altitude_valid = false;
+    s.record(&row).unwrap();
+    let b = s.finish().unwrap();
+    let msgs = messages(&b);
+    let (p, x) = field(&msgs, t::LOCAL_POSITION, "x");
+    assert_eq!([f32_at(p, x), f32_at(p, x + 4)], [2.0, 1.5]);
+    let (_, zv) = field(&msgs, t::LOCAL_POSITION, "z_valid");
+    assert_eq!(p[zv], 0, "altitude not valid");
+    let (p, x) = field(&msgs, t::LOCAL_POSITION_GROUNDTRUTH, "x");
+    assert_eq!([f32_at(p, x), f32_at(p, x + 4)], [2.0, 1.0]);
+    let (p, f) = field(&msgs, t::FAILSAFE_FLAGS, "local_altitude_invalid");
+    assert_eq!((p[f], p[f + 1]), (1, 0), "altitude invalid, position valid");
+}
+
+#[test]
+fn the_triplet_names_the_previous_current_and_next_items_in_autonomous_only() {
+    let ps = NESTED[1];
+    assert_eq!(ps.name, "position_setpoint");
+    let size = ps.size(&NESTED);
+    let read = |row: LogRow| {
+        let mut s = filter_sink();
+        s.record(&row).unwrap();
+        let b = s.finish().unwrap();
+        let msgs = messages(&b);
+        let (p, off) = field(&msgs, t::SETPOINT_TRIPLET, "previous");
+        let valid = ps.offset_of("valid", &NESTED).unwrap();
+        let ty = ps.offset_of("type", &NESTED).unwrap();
+        let lon = ps.offset_of("lon", &NESTED).unwrap();
+        (0..3)
+            .map(|k| {
+                let q = off + k * size;
+                let lon = f64::from_le_bytes(p[q + lon..q + lon + 8].try_into().unwrap());
+                (p[q + valid], p[q + ty], lon)
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut row = hover_row(1.0);
+    row.mode = FlightMode::Autonomous;
+    row.mission_index = 1;
+    let sp = read(row);
+    assert_eq!(
+        sp.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>(),
+        [(1, 3), (1, 0), (1, 4)]
+    );
+    // Item 1 is 10 m east of item 0: a larger longitude.
+    assert!(sp[1].2 > sp[0].2);
+    row.mission_index = 2;
+    assert_eq!(read(row)[2].0, 0, "no item after the last");
+    row.mode = FlightMode::GpsFixed;
+    assert!(read(row).iter().all(|s| s.0 == 0), "no triplet outside a mission");
+}
+
+#[test]
+fn the_ideal_imu_measures_gravity_at_rest_and_the_acceleration_in_flight() {
+    let read = |accel_up: f64| {
+        let mut s = sink();
+        for k in 0..=20 {
+            let t = k as f64 * 1e-3;
+            let mut row = hover_row(t);
+            row.euler = [0.0; 3];
+            row.vel = [0.0, 0.0, accel_up * t];
+            s.record(&row).unwrap();
+        }
+        let b = s.finish().unwrap();
+        let msgs = messages(&b);
+        let last = msgs
+            .iter()
+            .filter(|(ty, p)| *ty == b'D' && p[..2] == t::SENSOR_COMBINED.to_le_bytes())
+            .last()
+            .unwrap()
+            .1;
+        let off = 2 + TOPICS[t::SENSOR_COMBINED as usize]
+            .format
+            .offset_of("accelerometer_m_s2", &NESTED)
+            .unwrap();
+        [0, 1, 2].map(|k| f32_at(last, off + 4 * k))
+    };
+    // FRD: the specific force of a vehicle at rest points up, −g on z.
+    let rest = read(0.0);
+    assert!(rest[0].abs() < 1e-6 && (rest[2] + 9.81).abs() < 1e-4, "{rest:?}");
+    let climbing = read(2.0);
+    assert!((climbing[2] + 11.81).abs() < 1e-3, "{climbing:?}");
+}
+
+#[test]
+fn isa_gives_sea_level_pressure_and_density() {
+    let (p, t, rho) = more::isa(0.0);
+    assert!((p - 101_325.0).abs() < 1e-6 && (t - 15.0).abs() < 1e-9);
+    assert!((rho - 1.225).abs() < 1e-3, "{rho}");
+    let (p1000, ..) = more::isa(1000.0);
+    assert!((p1000 - 89_875.0).abs() < 10.0, "{p1000}");
 }
