@@ -1,5 +1,5 @@
-//! `supertwist run` on a short scenario writes the log (exact header, one row per plant
-//! step), the ULog log (magic, version), the summary with its required keys, the 14 figure files, the
+//! `supertwist run` on a short scenario writes the log (exact header, 100 rows per simulated
+//! second by default, one per plant step with `--log-full`), the ULog log (magic, version), the summary with its required keys, the 14 figure files, the
 //! report referencing every figure and both logs, and the scenario as run; it leaves no temp
 //! file behind.
 
@@ -36,16 +36,19 @@ fn a_short_run_writes_every_output() {
     assert_eq!(steps, 3000, "3 s at the default 1 ms");
     assert!(s["motor_force_limit_n"].as_f64().unwrap() > 0.0);
 
-    // log.csv: the exact header, then one row per plant step plus the initial instant.
+    // log.csv: the exact header, then one row per 10 ms (every 10th 1 ms step) from the
+    // initial instant to the last.
     let log = std::fs::read_to_string(od.join("log.csv")).unwrap();
     let mut lines = log.lines();
     assert_eq!(lines.next().unwrap(), supertwist_sim::LogRow::CSV_HEADER);
     let rows: Vec<supertwist_sim::LogRow> = lines
         .map(|l| supertwist_sim::LogRow::parse_csv_line(l).unwrap())
         .collect();
-    assert_eq!(rows.len() as u64, steps + 1);
-    assert_eq!(s["log_rows"].as_u64().unwrap(), steps + 1);
+    assert_eq!(rows.len() as u64, steps / 10 + 1);
+    assert_eq!(s["log_rows"].as_u64().unwrap(), steps / 10 + 1);
+    assert_eq!(s["log_every"].as_u64().unwrap(), 10);
     assert_eq!(rows[0].t, 0.0);
+    assert!(rows.windows(2).all(|w| (w[1].t - w[0].t - 0.01).abs() < 1e-9));
     assert!((rows.last().unwrap().t - 3.0).abs() < 1e-9);
     assert!(rows.last().unwrap().pos[2] > 0.5, "the vehicle took off");
 
@@ -96,5 +99,10 @@ fn a_short_run_writes_every_output() {
         .filter(|n| n.starts_with(".tmp-"))
         .collect();
     assert!(temps.is_empty(), "{temps:?}");
+    // --log-full: one row per plant step plus the initial instant.
+    supertwist_ok(&dir, &["run", "takeoff.toml", "--out", "full", "--log-full"]);
+    let full = std::fs::read_to_string(dir.join("full/log.csv")).unwrap();
+    assert_eq!(full.lines().count() as u64, 1 + steps + 1);
+
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -97,7 +97,7 @@ pub struct LogRow {
     /// Virtual control Vᵢ = STAᵢ(σᵢ) + f̂ᵢ of each channel, units of `known` (`v_x .. v_yaw`).
     pub virtual_control: [f64; 6],
     /// STA integral states vᵢ of each channel, units of `known` (ULog `rate_ctrl_status` only;
-    /// not in `log.csv`, NaN when parsed from it).
+    /// not in `log.csv`, zero when parsed from it).
     pub sta_integral: [f64; 6],
     /// Euler-rate setpoint of the attitude STA (estimated Θ̇ + σ_{φ,θ,ψ}), rad/s
     /// (`rate_sp_roll, rate_sp_pitch, rate_sp_yaw`).
@@ -152,8 +152,9 @@ impl EstimateRow {
 
 /// The latest sample of each sensor model, as held at a row's time. A time of NaN means the
 /// model is off (or has given no sample yet); its values are then NaN too. Frames: ENU world,
-/// FLU body.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// FLU body. Two samples are equal when bit for bit identical (NaN equals NaN), so that rows of
+/// runs without sensor models compare equal.
+#[derive(Clone, Copy, Debug)]
 pub struct SensorSamples {
     /// Measurement time of the GPS fix held, s (`gps_t`).
     pub gps_t: f64,
@@ -178,6 +179,24 @@ pub struct SensorSamples {
     pub gyro: [f64; 3],
     /// IMU specific force, m/s² (`accel_x, accel_y, accel_z`).
     pub accel: [f64; 3],
+}
+
+impl PartialEq for SensorSamples {
+    fn eq(&self, other: &Self) -> bool {
+        let bits = |s: &SensorSamples| {
+            let [p0, p1] = s.gps_pos;
+            let [v0, v1, v2] = s.gps_vel;
+            let [m0, m1, m2] = s.mag;
+            let [g0, g1, g2] = s.gyro;
+            let [a0, a1, a2] = s.accel;
+            [
+                s.gps_t, p0, p1, v0, v1, v2, s.baro_t, s.baro_z, s.mag_t, m0, m1, m2, s.imu_t, g0,
+                g1, g2, a0, a1, a2,
+            ]
+            .map(f64::to_bits)
+        };
+        self.gps_valid == other.gps_valid && bits(self) == bits(other)
+    }
 }
 
 impl SensorSamples {
@@ -505,6 +524,24 @@ impl LogRow {
         put(Field::Text(b"\n"))
     }
 
+    /// The row as a `log.csv` of `layout` gives it back ([`Self::parse_csv_line_as`]): the
+    /// fields without a column replaced as parsing fills them.
+    pub fn as_written(&self, layout: CsvLayout) -> LogRow {
+        let mut r = *self;
+        r.sta_integral = [0.0; 6];
+        r.intended_mode = r.mode;
+        if !layout.estimate {
+            r.est = EstimateRow::ZERO;
+        }
+        if layout.sensors {
+            let s = &mut r.sensors;
+            (s.baro_t, s.mag_t, s.imu_t) = (f64::NAN, f64::NAN, f64::NAN);
+        } else {
+            r.sensors = SensorSamples::NONE;
+        }
+        r
+    }
+
     /// Parses one data line of `log.csv` (as written by [`Self::write_csv`], without or with its
     /// line ending). The error names the column and the text that did not parse.
     pub fn parse_csv_line(line: &str) -> Result<LogRow, String> {
@@ -512,8 +549,10 @@ impl LogRow {
     }
 
     /// As [`Self::parse_csv_line`], for a file of `layout` ([`CsvLayout::from_header`]).
-    /// Fields without a column are NaN ([`LogRow::sta_integral`], the estimate and sensor
-    /// samples of a layout without them) or the active mode ([`LogRow::intended_mode`]).
+    /// Fields without a column are zero ([`LogRow::sta_integral`], the estimate of a layout
+    /// without it, its flags false), NaN (the sensor samples of a layout without them, and the
+    /// sample times of the barometer, magnetometer and IMU) or the active mode
+    /// ([`LogRow::intended_mode`]); [`Self::as_written`] gives a row as it reads back.
     pub fn parse_csv_line_as(layout: CsvLayout, line: &str) -> Result<LogRow, String> {
         let line = line.trim_end_matches(['\n', '\r']);
         let header = layout.header();
@@ -549,14 +588,6 @@ impl LogRow {
             t: num(0)?,
             mode,
             intended_mode: mode,
-            sta_integral: [f64::NAN; 6],
-            est: EstimateRow {
-                pos: [f64::NAN; 3],
-                vel: [f64::NAN; 3],
-                euler: [f64::NAN; 3],
-                euler_rate: [f64::NAN; 3],
-                ..EstimateRow::ZERO
-            },
             ..LogRow::ZERO
         };
         let mut i = 2;
@@ -980,12 +1011,13 @@ mod tests {
             assert_eq!(back.w_cmd, row.w_cmd);
             assert_eq!(back.sticks, row.sticks);
             assert_eq!((back.rc_valid, back.mission_index), (false, 7));
-            assert!(back.sta_integral.iter().all(|v| v.is_nan()), "not in the CSV");
+            assert_eq!(back.sta_integral, [0.0; 6], "not in the CSV");
             assert_eq!(back.intended_mode, row.mode);
+            assert_eq!(back, row.as_written(layout));
             if layout.estimate {
                 assert_eq!(back.est, row.est);
             } else {
-                assert!(back.est.pos[0].is_nan());
+                assert_eq!(back.est, EstimateRow::ZERO);
             }
             if layout.sensors {
                 assert_eq!(back.sensors.gps_pos, row.sensors.gps_pos);

@@ -1,8 +1,9 @@
 //! `log.csv` holds the documented columns; every row written by the CSV sink parses back to
-//! the identical row, and a run writes one row per `log_every` steps plus the last.
+//! the identical row (what its columns hold: `LogRow::as_written`), and a run writes one row
+//! per `log_every` steps plus the last.
 
 use supertwist_control::FlightMode;
-use supertwist_sim::{run, CsvSink, LogRow, LogSink, RunOptions, Scenario};
+use supertwist_sim::{run, CsvLayout, CsvSink, LogRow, LogSink, RunOptions, Scenario};
 
 const REQUIRED: &str = "t, mode, x, y, z, vx, vy, vz, roll, pitch, yaw, roll_rate, pitch_rate, yaw_rate, x_ref, y_ref, z_ref, roll_ref, pitch_ref, yaw_ref, u1, u2, u3, u4, f1, f2, f3, f4, w1, w2, w3, w4, wind_x, wind_y, wind_z";
 
@@ -40,7 +41,10 @@ fn rows_round_trip_through_csv() {
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), LogRow::CSV_HEADER);
     for r in &rows {
-        assert_eq!(&LogRow::parse_csv_line(lines.next().unwrap()).unwrap(), r);
+        assert_eq!(
+            LogRow::parse_csv_line(lines.next().unwrap()).unwrap(),
+            r.as_written(CsvLayout::default())
+        );
     }
     assert!(lines.next().is_none());
 }
