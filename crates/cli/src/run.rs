@@ -21,13 +21,13 @@ use crate::pipeline;
 use crate::report::{self, ReportInput};
 use crate::tee::{TeeSink, DEFAULT_MEMORY_ROWS};
 use crate::ulog::{UlogConfig, UlogSink};
-use supertwist_sim::scenario::sensors::EstimatorKind;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Value};
 use std::io::{BufWriter, IsTerminal};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+use supertwist_sim::scenario::sensors::EstimatorKind;
 use supertwist_sim::{
     CsvLayout, CsvSink, LogRow, LogSink, RunOptions, RunResult, Scenario, FOREST_FIRE_TOML,
 };
@@ -148,7 +148,7 @@ pub fn csv_layout(scenario: &Scenario) -> CsvLayout {
 
 /// What the ULog sink needs of `scenario`: home, the controller's nominal parameters, gravity,
 /// the magnetic field, the GPS model's accuracy, whether the estimate differs from the truth,
-/// the mission's targets.
+/// the mission's targets, `[log] ulog_rates`.
 pub fn ulog_config(scenario: &Scenario) -> UlogConfig {
     use crate::ulog::more::setpoint_type;
     use supertwist_control::mission::ItemKind;
@@ -162,6 +162,10 @@ pub fn ulog_config(scenario: &Scenario) -> UlogConfig {
         scenario.sensors.baro.noise_m,
     ];
     c.estimate_differs = estimate_differs(scenario);
+    c.rates = match scenario.log.ulog_rates {
+        supertwist_sim::scenario::UlogRates::Px4Default => crate::ulog::LogRates::Px4Default,
+        supertwist_sim::scenario::UlogRates::Full => crate::ulog::LogRates::Full,
+    };
     c.mission = scenario
         .mission_items()
         .iter()

@@ -48,7 +48,9 @@ fn a_short_run_writes_every_output() {
     assert_eq!(s["log_rows"].as_u64().unwrap(), steps / 10 + 1);
     assert_eq!(s["log_every"].as_u64().unwrap(), 10);
     assert_eq!(rows[0].t, 0.0);
-    assert!(rows.windows(2).all(|w| (w[1].t - w[0].t - 0.01).abs() < 1e-9));
+    assert!(rows
+        .windows(2)
+        .all(|w| (w[1].t - w[0].t - 0.01).abs() < 1e-9));
     assert!((rows.last().unwrap().t - 3.0).abs() < 1e-9);
     assert!(rows.last().unwrap().pos[2] > 0.5, "the vehicle took off");
 
@@ -100,7 +102,10 @@ fn a_short_run_writes_every_output() {
         .collect();
     assert!(temps.is_empty(), "{temps:?}");
     // --log-full: one row per plant step plus the initial instant.
-    supertwist_ok(&dir, &["run", "takeoff.toml", "--out", "full", "--log-full"]);
+    supertwist_ok(
+        &dir,
+        &["run", "takeoff.toml", "--out", "full", "--log-full"],
+    );
     let full = std::fs::read_to_string(dir.join("full/log.csv")).unwrap();
     assert_eq!(full.lines().count() as u64, 1 + steps + 1);
 

@@ -560,7 +560,20 @@ fn default_flight_ulog_has_what_flight_review_reads() {
     assert_eq!(log.params["SYS_AUTOSTART"], (4001.0, "int".to_string()));
     assert_eq!(log.info["sys_name"], "supertwist");
     assert_eq!(log.info["ver_hw"], "SITL");
-    assert!(!log.info["ver_sw"].is_empty());
+    // ver_sw: the commit the binary was built from (build.rs), the crate version outside git.
+    let head = Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
+    match head {
+        Some(h) if std::env::var_os("SUPERTWIST_GIT_HASH").is_none() => {
+            assert_eq!(log.info["ver_sw"], h, "ver_sw is the checked-out commit")
+        }
+        _ => assert!(!log.info["ver_sw"].is_empty()),
+    }
     assert!(
         log.params.contains_key("STA_LAM_X"),
         "the gains stay parameters"
@@ -751,7 +764,11 @@ fn default_flight_ulog_has_what_flight_review_reads() {
             let c = log.series("actuator_motors", &format!("control[{k}]"))[i];
             if row.armed {
                 let want = ((row.w_cmd[k] - w_min) / (w_max - w_min)).clamp(0.0, 1.0);
-                assert!(close(c, want, 1e-5), "motor {k} at {}: {c} vs {want}", row.t);
+                assert!(
+                    close(c, want, 1e-5),
+                    "motor {k} at {}: {c} vs {want}",
+                    row.t
+                );
             }
         }
     }
@@ -874,19 +891,29 @@ fn csv_rows(path: &Path) -> (supertwist_sim::CsvLayout, HashMap<u64, LogRow>) {
 fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
     let venv = pyenv::venv();
     let dir = common::scratch("ulog-groundtruth");
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/forest_fire_sensors.toml");
-    let o = common::supertwist(&dir, &["run", scenario.to_str().unwrap(), "--out", "o", "-q"]);
+    let scenario =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/forest_fire_sensors.toml");
+    let o = common::supertwist(
+        &dir,
+        &["run", scenario.to_str().unwrap(), "--out", "o", "-q"],
+    );
     let (out, err) = common::text(&o);
     assert!(o.status.success(), "{out}\n{err}");
     let json = dir.join("dump.json");
     run_python(
         &venv,
         "ulog_dump.py",
-        &[dir.join("o/log.ulg").to_str().unwrap(), json.to_str().unwrap()],
+        &[
+            dir.join("o/log.ulg").to_str().unwrap(),
+            json.to_str().unwrap(),
+        ],
     );
     let log = load(&json);
     let (layout, rows) = csv_rows(&dir.join("o/log.csv"));
-    assert!(layout.estimate && layout.sensors, "log.csv has the estimate and the sensors");
+    assert!(
+        layout.estimate && layout.sensors,
+        "log.csv has the estimate and the sensors"
+    );
 
     for topic in [
         "vehicle_local_position_groundtruth",
@@ -901,7 +928,11 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
         let est = frames::enu_to_ned(row.est.pos);
         let truth = frames::enu_to_ned(row.pos);
         for (k, a) in ["x", "y", "z"].iter().enumerate() {
-            assert!(close(log.series("vehicle_local_position", a)[i], est[k], 1e-6));
+            assert!(close(
+                log.series("vehicle_local_position", a)[i],
+                est[k],
+                1e-6
+            ));
             largest = largest.max((est[k] - truth[k]).abs());
         }
     }
@@ -938,7 +969,12 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
     let local = frames::LocalFrame::new(home).unwrap();
     let mut fixes = 0;
     for (row, i) in log.matched("vehicle_gps_position", &rows) {
-        assert_eq!(gps_t[i], (row.sensors.gps_t * 1e6).round(), "fix time at {}", row.t);
+        assert_eq!(
+            gps_t[i],
+            (row.sensors.gps_t * 1e6).round(),
+            "fix time at {}",
+            row.t
+        );
         let g = local.to_geodetic([row.sensors.gps_pos[0], row.sensors.gps_pos[1], row.pos[2]]);
         let lat = log.series("vehicle_gps_position", "lat")[i] * 1e-7;
         assert!((lat - g.lat_deg).abs() < 2e-7, "fix latitude at {}", row.t);

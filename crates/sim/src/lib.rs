@@ -29,7 +29,9 @@ pub mod sensors;
 pub mod status;
 
 pub use engine::{run, run_with_sensors, EventRecord, RunOptions, RunResult, Simulation};
-pub use log::{CsvLayout, CsvSink, EstimateRow, LogRow, LogSink, MemorySink, NullSink, SensorSamples};
+pub use log::{
+    CsvLayout, CsvSink, EstimateRow, LogRow, LogSink, MemorySink, NullSink, SensorSamples,
+};
 pub use metrics::{Metrics, SwitchRecord};
 pub use scenario::SensorsSection;
 pub use scenario::{Scenario, ScenarioError, FOREST_FIRE_TOML};

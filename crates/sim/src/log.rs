@@ -271,7 +271,11 @@ impl CsvLayout {
     /// Number of columns of this layout.
     pub fn columns(&self) -> usize {
         CSV_COLUMNS
-            + if self.estimate { ESTIMATE_COLUMN_COUNT } else { 0 }
+            + if self.estimate {
+                ESTIMATE_COLUMN_COUNT
+            } else {
+                0
+            }
             + if self.sensors { SENSOR_COLUMN_COUNT } else { 0 }
     }
 
@@ -447,7 +451,7 @@ impl LogRow {
         put(Field::Text(b","))?;
         put(Field::Text(self.mode.name().as_bytes()))?;
         let nums = |put: &mut dyn FnMut(Field<'_>) -> Result<(), E>,
-                        vs: &mut dyn Iterator<Item = f64>|
+                    vs: &mut dyn Iterator<Item = f64>|
          -> Result<(), E> {
             for v in vs {
                 put(Field::Text(b","))?;
@@ -508,7 +512,11 @@ impl LogRow {
             let s = &self.sensors;
             nums(
                 &mut put,
-                &mut [s.gps_t].iter().chain(&s.gps_pos).chain(&s.gps_vel).copied(),
+                &mut [s.gps_t]
+                    .iter()
+                    .chain(&s.gps_pos)
+                    .chain(&s.gps_vel)
+                    .copied(),
             )?;
             put(Field::Text(flag(s.gps_valid)))?;
             nums(

@@ -6,14 +6,16 @@
 //!   intervals (PX4's default logger profile, or every row with [`LogRates::Full`]);
 //! - [`writer`]: the file layer ([`UlogWriter`]): header, definitions, subscriptions, data, logged
 //!   strings, written in one pass with every format fixed before the first sample;
-//! - [`sink`]: [`UlogSink`], the mapping from the engine's [`supertwist_sim::LogRow`]s to topics.
+//! - [`sink`]: [`UlogSink`], the mapping from the engine's [`supertwist_sim::LogRow`]s to the
+//!   vehicle topics; [`more`]: the sensor, pilot, mission and controller-status topics.
 //!
 //! Topics are in PX4's frames: NED world, FRD body, quaternions `[w, x, y, z]`; the simulator's
 //! ENU/FLU values are converted through [`crate::frames`], the only place frames are converted.
 //!
 //! # Identity
 //! Info `sys_name` = `supertwist`, `ver_hw` = `SITL`, `ver_sw` = the git commit given at build
-//! time in `SUPERTWIST_GIT_HASH`, else the crate version. Parameters [`MAV_TYPE`] = 2
+//! time in `SUPERTWIST_GIT_HASH`, else the crate version; `ver_data_format` = 1 (PX4 v1.14's:
+//! `vehicle_gps_position` with integer `lat`, `lon` in 1e-7 deg and `alt` in mm). Parameters [`MAV_TYPE`] = 2
 //! (MAV_TYPE_QUADROTOR) and [`SYS_AUTOSTART`] = 4001 (PX4's "Generic Quadcopter" airframe), then
 //! the controller's gains and limits ([`crate::link::params`], as `float`).
 
@@ -127,9 +129,9 @@ pub struct UlogInfo<'a> {
     pub ver_sw: &'a str,
 }
 
-/// The software version of this build: `SUPERTWIST_GIT_HASH` if it was set when the crate was
-/// compiled (e.g. `SUPERTWIST_GIT_HASH=$(git rev-parse HEAD) cargo build`), else the crate
-/// version.
+/// The software version of this build: `SUPERTWIST_GIT_HASH` when the crate was compiled, which
+/// the build script (`build.rs`) sets to the checked-out git commit unless the environment
+/// already gives it; the crate version outside a git checkout.
 pub const VER_SW: &str = match option_env!("SUPERTWIST_GIT_HASH") {
     Some(h) => h,
     None => env!("CARGO_PKG_VERSION"),

@@ -20,11 +20,11 @@ use supertwist_control::FlightMode;
 use supertwist_sim::LogRow;
 
 use super::sink::{ratio, UlogSink};
-use super::writer::Data;
-use crate::frames::GeoPoint;
 use super::topics::{self as t, TopicId};
+use super::writer::Data;
 use super::{micros, nav_state};
 use crate::frames;
+use crate::frames::GeoPoint;
 
 /// UTC time of the simulation's t = 0 written in `vehicle_gps_position.time_utc_usec`, µs:
 /// 2025-01-01T00:00:00Z, a fixed documented choice (runs stay deterministic; the simulation has
@@ -175,10 +175,11 @@ impl<W: Write> UlogSink<W> {
         let d = &self.derived;
         match id {
             t::MANUAL_CONTROL => d.rc_written != Some(row.rc_valid),
-            t::MANUAL_SWITCHES => d.switches_written != Some((mode_slot(row.intended_mode), row.armed)),
+            t::MANUAL_SWITCHES => {
+                d.switches_written != Some((mode_slot(row.intended_mode), row.armed))
+            }
             t::SETPOINT_TRIPLET => {
-                d.triplet_written
-                    != Some((row.mission_index, row.mode == FlightMode::Autonomous))
+                d.triplet_written != Some((row.mission_index, row.mode == FlightMode::Autonomous))
             }
             t::FAILSAFE_FLAGS => d.failsafe_written != Some(self.failsafe_bits(row)),
             _ => false,

@@ -1,28 +1,33 @@
 //! [`UlogSink`]: the engine's [`LogRow`]s as PX4 topics, so that `supertwist run` streams
 //! `log.ulg` beside `log.csv`.
 //!
+//! The vehicle topics carry the controller's estimate where it can differ from the truth
+//! ([`UlogConfig::estimate_differs`]: a navigation filter or a sensor model), and the
+//! `*_groundtruth` topics then carry the truth, as PX4 SITL logs them; otherwise they carry the
+//! truth (which is then the estimate) and no groundtruth topic is subscribed.
+//!
 //! | topic | from the row |
 //! |---|---|
-//! | `vehicle_local_position` | true position and velocity (NED about home), heading; valid flags set; `ref_lat/lon/alt` = home, `ref_timestamp` 0 (set before the flight) |
-//! | `vehicle_global_position` | true position as latitude/longitude (deg) and altitude (m AMSL) |
+//! | `vehicle_local_position` | position and velocity (NED about home), heading; valid flags = the estimate's position fix (xy) and altitude (z); `ref_lat/lon/alt` = home, `ref_timestamp` 0 (set before the flight) |
+//! | `vehicle_local_position_groundtruth`, `vehicle_attitude_groundtruth`, `vehicle_angular_velocity_groundtruth` | the true state, same fields and rates as their estimated twins |
+//! | `vehicle_global_position` | position as latitude/longitude (deg) and altitude (m AMSL) |
 //! | `vehicle_local_position_setpoint` | position reference and heading reference; `vx..vz`, `acceleration` NaN (PX4's "not set": the row has no velocity or acceleration reference) |
-//! | `vehicle_attitude` | true attitude quaternion (NED/FRD) |
+//! | `vehicle_attitude` | attitude quaternion (NED/FRD) |
 //! | `vehicle_attitude_setpoint` | attitude reference (Euler and `q_d`), `thrust_body` = (0, 0, −U1 / 4F_max); `yaw_sp_move_rate` NaN (not in the row) |
-//! | `vehicle_angular_velocity` | true body rates, FRD, rad/s |
-//! | `vehicle_rates_setpoint` | the rates the attitude STA drives the vehicle to: with z = Θ_r − Θ, σ = ż + k z = (Θ̇_r + k z) − Θ̇ (eqs. 10, 12, 14) vanishes at the Euler rates Θ̇ + σ_{φ,θ,ψ}, written as FRD body rates; `thrust_body` as above |
+//! | `vehicle_angular_velocity` | body rates, FRD, rad/s |
+//! | `vehicle_rates_setpoint` | the rates the attitude STA drives the vehicle to: with z = Θ_r − Θ, σ = ż + k z = (Θ̇_r + k z) − Θ̇ (eqs. 10, 12, 14) vanishes at the Euler rates Θ̇ + σ_{φ,θ,ψ} (the row's `rate_sp`, from the estimate of the controller's latest update), written as FRD body rates; `thrust_body` as above |
 //! | `vehicle_torque_setpoint` | U2..U4 in FRD, normalised by the largest torque about each axis: d (F_max − F_min) for roll and pitch, 2κ (F_max − F_min) for yaw |
 //! | `vehicle_thrust_setpoint` | (0, 0, −U1 / 4F_max) |
-//! | `actuator_motors` | the controller's rotor-speed commands (its own mixer on U1..U4) as (ω − ω_min)/(ω_max − ω_min) ∈ [0, 1]; NaN when disarmed, as PX4 |
+//! | `actuator_motors` | the controller's rotor-speed commands (the row's `w_cmd`) as (ω − ω_min)/(ω_max − ω_min) ∈ [0, 1]; NaN when disarmed, as PX4 |
 //! | `actuator_outputs` | the same commands as PWM, 1000..2000 µs; 900 µs disarmed (PX4's `PWM_MAIN_*` defaults) |
 //! | `esc_status` | actual rotor speeds as rpm, four ESCs online, armed flags |
 //! | `vehicle_status` | mode (`nav_state`), the user's intended mode, arming, failsafe |
 //! | `vehicle_land_detected` | `landed` = `ground_contact` = the plant's ground contact |
 //!
+//! The sensor, pilot, mission and controller-status topics are in [`super::more`].
+//!
 //! F_max, F_min, d, κ = c/b, ω_min, ω_max are the controller's nominal parameters (what PX4 would
-//! call its actuator effectiveness). The rate setpoint uses σ of the controller (computed from
-//! its estimate at its latest update) with the true Euler rates of the row: exact with perfect
-//! sensors and a controller update every plant step (the defaults), otherwise off by the
-//! estimate's rate error and the rate change since the update.
+//! call its actuator effectiveness).
 //!
 //! `vehicle_status.failsafe` and `nav_state_user_intention` come from the run's mode switches
 //! ([`LogSink::event`]): a switch for "RC lost", "requires a position fix" or "requires an
@@ -32,9 +37,13 @@
 //! The run's records are also written as logged strings at their time: refusals and failsafes at
 //! [`LogLevel::Warning`], the rest at [`LogLevel::Notice`].
 //!
-//! Each topic is written when its interval (see [`super::topics`]) has elapsed, `vehicle_status`
-//! and `vehicle_land_detected` also when they change, and every topic at the last row (in
-//! [`UlogSink::finish`]), so the log ends where the run ended. Nothing is allocated per row.
+//! Each topic is written when its interval (see [`super::topics`]) has elapsed, `vehicle_status`,
+//! `vehicle_land_detected` and the change-driven topics of [`super::more`] also when they
+//! change, a sensor whose model is on at each new sample, and every topic at the last row (in
+//! [`UlogSink::finish`]), so the log ends where the run ended. The sink should get every
+//! plant step (`supertwist run` feeds it every step, whatever the rate of `log.csv`): the
+//! ideal IMU and the angular acceleration are differences of successive rows. Nothing is
+//! allocated per row.
 
 use std::io::{self, Write};
 
@@ -359,8 +368,7 @@ impl<W: Write> UlogSink<W> {
         let ts = t_us;
         let tsec = row.t;
         let nan3 = [f64::NAN; 3];
-        let (est_pos, est_vel, est_euler, est_rate, pos_valid, alt_valid) =
-            self.vehicle_state(row);
+        let (est_pos, est_vel, est_euler, est_rate, pos_valid, alt_valid) = self.vehicle_state(row);
         match id {
             t::LOCAL_POSITION => self.write_local_position(
                 id,

@@ -391,7 +391,11 @@ fn format_offsets_count_nested_types() {
 fn filter_sink() -> UlogSink<Vec<u8>> {
     let mut cfg = UlogConfig::new(GeoPoint::DEFAULT_HOME, &nominal());
     cfg.estimate_differs = true;
-    cfg.mission = vec![([0.0, 0.0, 5.0], 3), ([10.0, 0.0, 5.0], 0), ([10.0, 0.0, 0.0], 4)];
+    cfg.mission = vec![
+        ([0.0, 0.0, 5.0], 3),
+        ([10.0, 0.0, 5.0], 0),
+        ([10.0, 0.0, 0.0], 4),
+    ];
     UlogSink::with_config(Vec::new(), &[], cfg).unwrap()
 }
 
@@ -450,7 +454,10 @@ fn the_triplet_names_the_previous_current_and_next_items_in_autonomous_only() {
     row.mission_index = 2;
     assert_eq!(read(row)[2].0, 0, "no item after the last");
     row.mode = FlightMode::GpsFixed;
-    assert!(read(row).iter().all(|s| s.0 == 0), "no triplet outside a mission");
+    assert!(
+        read(row).iter().all(|s| s.0 == 0),
+        "no triplet outside a mission"
+    );
 }
 
 #[test]
@@ -480,7 +487,10 @@ fn the_ideal_imu_measures_gravity_at_rest_and_the_acceleration_in_flight() {
     };
     // FRD: the specific force of a vehicle at rest points up, −g on z.
     let rest = read(0.0);
-    assert!(rest[0].abs() < 1e-6 && (rest[2] + 9.81).abs() < 1e-4, "{rest:?}");
+    assert!(
+        rest[0].abs() < 1e-6 && (rest[2] + 9.81).abs() < 1e-4,
+        "{rest:?}"
+    );
     let climbing = read(2.0);
     assert!((climbing[2] + 11.81).abs() < 1e-3, "{climbing:?}");
 }

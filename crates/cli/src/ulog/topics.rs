@@ -448,9 +448,17 @@ pub const TOPICS: [Topic; 27] = [
             ("float", "wheel_rate_integ"),
         ],
     ),
-    topic("vehicle_local_position_groundtruth", POSITION_US, LOCAL_POSITION_FIELDS),
+    topic(
+        "vehicle_local_position_groundtruth",
+        POSITION_US,
+        LOCAL_POSITION_FIELDS,
+    ),
     topic("vehicle_attitude_groundtruth", ATTITUDE_US, ATTITUDE_FIELDS),
-    topic("vehicle_angular_velocity_groundtruth", FAST_US, ANGULAR_VELOCITY_FIELDS),
+    topic(
+        "vehicle_angular_velocity_groundtruth",
+        FAST_US,
+        ANGULAR_VELOCITY_FIELDS,
+    ),
 ];
 
 /// Fields of `vehicle_local_position` (and its groundtruth twin).

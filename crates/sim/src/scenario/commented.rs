@@ -161,6 +161,9 @@ pub(crate) const COMMENTS: &[(&str, &str)] = &[
     // [estimator]
     ("estimator", "What the controller sees: \"truth\" (the [sensors] outputs as they are) or \"ekf\" (the navigation filter's output only)"),
     ("estimator.kind", "\"truth\" (default) or \"ekf\""),
+    // [log]
+    ("log", "How the logs are written (log.csv's rate is --log-every / --log-full)"),
+    ("log.ulog_rates", "\"px4_default\" (default: PX4's logger rates, 250 Hz body rates down to 5 Hz status topics) or \"full\" (every log.ulg topic at every plant step)"),
     // [campaign]: Monte-Carlo campaigns (crate::campaign).
     ("campaign", "Monte-Carlo campaign (supertwist campaign): what varies from run to run. A distribution is { uniform = [lo, hi] } or { normal = [mean, sd] } (truncated at 3 sd); one left out does not vary"),
     ("campaign.runs", "Number of runs when --runs is not given"),

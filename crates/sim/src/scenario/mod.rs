@@ -67,7 +67,10 @@ pub use limits::{
 };
 pub use mission::item_spec;
 pub use parse::{FOREST_FIRE_ORIGIN, FOREST_FIRE_TOML};
-pub use schema::{ItemKindName, MissionItemSpec, MissionSection, Scenario, SimSection, YawName};
+pub use schema::{
+    ItemKindName, LogSection, MissionItemSpec, MissionSection, Scenario, SimSection, UlogRates,
+    YawName,
+};
 pub use sensors::{
     BaroSection, EstimatorKind, EstimatorSection, GpsSection, ImuSection, MagSection,
     SensorsSection,

@@ -43,6 +43,31 @@ pub struct Scenario {
     pub estimator: EstimatorSection,
     /// Monte-Carlo campaign distributions (`supertwist campaign`). Default: nothing varies.
     pub campaign: CampaignSection,
+    /// `[log]`: how the run's logs are written. Default: PX4's logger rates for `log.ulg`.
+    pub log: LogSection,
+}
+
+/// `[log]`: how the run's logs are written (`log.csv`'s rate is the command line's
+/// `--log-every`/`--log-full`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LogSection {
+    /// `"px4_default"` (default): each `log.ulg` topic at the interval of PX4's default logger
+    /// profile with its rate-controller bit (250 Hz body rates, 100 Hz attitude, 50 Hz
+    /// position, 10 Hz status, ...); `"full"`: every topic at every plant step (about ten times
+    /// larger).
+    pub ulog_rates: UlogRates,
+}
+
+/// `[log] ulog_rates`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UlogRates {
+    /// PX4's default logger profile.
+    #[default]
+    Px4Default,
+    /// Every topic at every plant step.
+    Full,
 }
 
 impl Default for Scenario {
@@ -59,6 +84,7 @@ impl Default for Scenario {
             wind: Vec::new(),
             sensors: SensorsSection::default(),
             estimator: EstimatorSection::default(),
+            log: LogSection::default(),
             campaign: CampaignSection::default(),
         }
     }
