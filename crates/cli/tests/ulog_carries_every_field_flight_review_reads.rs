@@ -336,6 +336,13 @@ const FACTS: &[Fact] = &[
         "configured_plots: barometer altitude",
     ),
     (
+        "sensor_baro",
+        &["temperature"],
+        "float",
+        Range(-60.0, 60.0),
+        "configured_plots: temperature",
+    ),
+    (
         "vehicle_magnetometer",
         &[
             "magnetometer_ga[0]",

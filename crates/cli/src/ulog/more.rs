@@ -6,6 +6,7 @@
 //! | `vehicle_gps_position` | with a GPS model: each new fix (its measurement time as `timestamp_sample`, its x, y and velocity; the model measures no height, `alt` is the true altitude AMSL), `fix_type` 3 (0 in a dropout); without: the true position at 10 Hz, `fix_type` 3. `eph`/`epv` the model's 1σ noise (0 for a perfect receiver), `satellites_used` a nominal 10 (no constellation is modelled), `hdop`, `vdop`, `heading` NaN (not modelled), `time_utc_usec` = [`SIM_START_UTC_US`] + t |
 //! | `sensor_combined` | 100 Hz: the IMU model's sample (FRD) with the navigation filter; else an ideal IMU: the true body rates and the specific force Rᵀ(a − g) over the last row interval, a = Δv/Δt (as the IMU model takes it) |
 //! | `vehicle_air_data` | each new barometer sample (10 Hz of the truth without a model): altitude AMSL = home + z; pressure, temperature and density of that altitude in the ISA |
+//! | `sensor_baro` | the same barometer samples as raw pressure (Pa) and temperature (°C) |
 //! | `vehicle_magnetometer` | each new magnetometer sample (µT / 100 = gauss, FRD) with the filter; else the ideal body field Rᵀ B at 10 Hz, B the scenario's `[sensors.mag] field_ut` |
 //! | `vehicle_angular_acceleration` | 100 Hz: the change of the body rates (FRD) over the last row interval |
 //! | `manual_control_setpoint` | 10 Hz and on a change of the RC link: the sticks of the latest controller update in PX4's convention (roll, pitch as ours, yaw = −ours since PX4's is clockwise, throttle 2 t − 1 ∈ [−1, 1]), `valid` = RC link alive, `data_source` RC |
@@ -47,8 +48,8 @@ pub mod setpoint_type {
 /// Values derived from successive rows, and what was last written of the change-driven topics.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Derived {
-    /// The previous row: time s, velocity ENU m/s, Euler angles rad, body rates FRD rad/s.
-    prev: Option<(f64, [f64; 3], [f64; 3], [f64; 3])>,
+    /// The previous row.
+    prev: Option<Previous>,
     /// Ideal specific force over the last row interval, body FLU, m/s².
     accel_flu: [f64; 3],
     /// Angular acceleration over the last row interval, body FRD, rad/s².
@@ -57,12 +58,26 @@ pub struct Derived {
     dt_s: f64,
     gps_written: Option<u64>,
     baro_written: Option<u64>,
+    raw_baro_written: Option<u64>,
     mag_written: Option<u64>,
     rc_written: Option<bool>,
     switches_written: Option<(u8, bool)>,
     switch_changes: u32,
     triplet_written: Option<(u16, bool)>,
     failsafe_written: Option<u8>,
+}
+
+/// What [`Derived`] keeps of the previous row.
+#[derive(Clone, Copy, Debug)]
+struct Previous {
+    /// Time, s.
+    t: f64,
+    /// Velocity, m/s, ENU.
+    vel: [f64; 3],
+    /// Euler angles, rad.
+    euler: [f64; 3],
+    /// Body rates, rad/s, FRD.
+    rates_frd: [f64; 3],
 }
 
 /// Z-Y-X rotation of Euler angles (eq. 1), body to world: the columns are the body axes.
@@ -95,18 +110,23 @@ impl Derived {
     /// Takes in the next row (before its topics are written).
     pub fn observe(&mut self, row: &LogRow, gravity: f64) {
         let w = frames::body_rates_frd(row.euler, row.euler_rate);
-        if let Some((t0, v0, e0, w0)) = self.prev {
-            let dt = row.t - t0;
+        if let Some(p) = self.prev {
+            let dt = row.t - p.t;
             if dt > 0.0 {
-                let a = [0, 1, 2].map(|k| (row.vel[k] - v0[k]) / dt);
-                self.accel_flu = to_body(e0, [a[0], a[1], a[2] + gravity]);
-                self.ang_acc_frd = [0, 1, 2].map(|k| (w[k] - w0[k]) / dt);
+                let a = [0, 1, 2].map(|k| (row.vel[k] - p.vel[k]) / dt);
+                self.accel_flu = to_body(p.euler, [a[0], a[1], a[2] + gravity]);
+                self.ang_acc_frd = [0, 1, 2].map(|k| (w[k] - p.rates_frd[k]) / dt);
                 self.dt_s = dt;
             }
         } else {
             self.accel_flu = to_body(row.euler, [0.0, 0.0, gravity]);
         }
-        self.prev = Some((row.t, row.vel, row.euler, w));
+        self.prev = Some(Previous {
+            t: row.t,
+            vel: row.vel,
+            euler: row.euler,
+            rates_frd: w,
+        });
     }
 }
 
@@ -164,6 +184,7 @@ impl<W: Write> UlogSink<W> {
         let (t, written) = match id {
             t::GPS_POSITION => (s.gps_t, self.derived.gps_written),
             t::AIR_DATA => (s.baro_t, self.derived.baro_written),
+            t::SENSOR_BARO => (s.baro_t, self.derived.raw_baro_written),
             t::MAGNETOMETER => (s.mag_t, self.derived.mag_written),
             _ => return None,
         };
@@ -268,6 +289,22 @@ impl<W: Write> UlogSink<W> {
                     .u32(0)
                     .f32s(&[h, temp, p, rho])
                     .bytes(&[1])
+                    .end()
+            }
+            t::SENSOR_BARO => {
+                let (sample_t, z) = if s.baro_t.is_finite() {
+                    (s.baro_t, s.baro_z)
+                } else {
+                    (row.t, row.pos[2])
+                };
+                self.derived.raw_baro_written = Some(micros(sample_t));
+                let (p, temp, _) = isa(self.home.alt_m + z);
+                self.writer
+                    .data(id, tsec)
+                    .u64(micros(sample_t))
+                    .u32(0)
+                    .f32s(&[p, temp])
+                    .u32(0)
                     .end()
             }
             t::MAGNETOMETER => {

@@ -50,7 +50,7 @@ use std::io::{self, Write};
 use supertwist_control::mixer::Mixer;
 use supertwist_control::ModeReason;
 use supertwist_control::{FlightMode, NominalParams};
-use supertwist_sim::{LogRow, LogSink};
+use supertwist_sim::{EstimateRow, LogRow, LogSink};
 
 use super::more::Derived;
 use super::topics::{self as t, LogRates, TopicId, ESC_SLOTS, TOPICS};
@@ -321,21 +321,19 @@ impl<W: Write> UlogSink<W> {
     }
 
     /// The state the vehicle topics carry: the estimate when it can differ from the truth,
-    /// else the truth ((position, velocity, Euler angles, Euler rates, position valid,
-    /// altitude valid)).
-    fn vehicle_state(&self, row: &LogRow) -> ([f64; 3], [f64; 3], [f64; 3], [f64; 3], bool, bool) {
+    /// else the truth (always valid).
+    fn vehicle_state(&self, row: &LogRow) -> EstimateRow {
         if self.cfg.estimate_differs {
-            let e = &row.est;
-            (
-                e.pos,
-                e.vel,
-                e.euler,
-                e.euler_rate,
-                e.position_valid,
-                e.altitude_valid,
-            )
+            row.est
         } else {
-            (row.pos, row.vel, row.euler, row.euler_rate, true, true)
+            EstimateRow {
+                pos: row.pos,
+                vel: row.vel,
+                euler: row.euler,
+                euler_rate: row.euler_rate,
+                position_valid: true,
+                altitude_valid: true,
+            }
         }
     }
 
@@ -368,7 +366,14 @@ impl<W: Write> UlogSink<W> {
         let ts = t_us;
         let tsec = row.t;
         let nan3 = [f64::NAN; 3];
-        let (est_pos, est_vel, est_euler, est_rate, pos_valid, alt_valid) = self.vehicle_state(row);
+        let EstimateRow {
+            pos: est_pos,
+            vel: est_vel,
+            euler: est_euler,
+            euler_rate: est_rate,
+            position_valid: pos_valid,
+            altitude_valid: alt_valid,
+        } = self.vehicle_state(row);
         match id {
             t::LOCAL_POSITION => self.write_local_position(
                 id,

@@ -475,8 +475,7 @@ fn the_ideal_imu_measures_gravity_at_rest_and_the_acceleration_in_flight() {
         let msgs = messages(&b);
         let last = msgs
             .iter()
-            .filter(|(ty, p)| *ty == b'D' && p[..2] == t::SENSOR_COMBINED.to_le_bytes())
-            .last()
+            .rfind(|(ty, p)| *ty == b'D' && p[..2] == t::SENSOR_COMBINED.to_le_bytes())
             .unwrap()
             .1;
         let off = 2 + TOPICS[t::SENSOR_COMBINED as usize]

@@ -68,6 +68,8 @@ pub const LOCAL_POSITION_GROUNDTRUTH: TopicId = 24;
 pub const ATTITUDE_GROUNDTRUTH: TopicId = 25;
 /// `vehicle_angular_velocity_groundtruth` (idem).
 pub const ANGULAR_VELOCITY_GROUNDTRUTH: TopicId = 26;
+/// `sensor_baro`.
+pub const SENSOR_BARO: TopicId = 27;
 
 /// Number of `actuator_outputs.output` slots (PX4's).
 pub const ACTUATOR_SLOTS: usize = 16;
@@ -145,7 +147,7 @@ const STATUS_US: u64 = 100_000;
 const SLOW_US: u64 = 200_000;
 
 /// Every topic, indexed by [`TopicId`].
-pub const TOPICS: [Topic; 27] = [
+pub const TOPICS: [Topic; 28] = [
     topic("vehicle_local_position", POSITION_US, LOCAL_POSITION_FIELDS),
     topic(
         "vehicle_local_position_setpoint",
@@ -458,6 +460,18 @@ pub const TOPICS: [Topic; 27] = [
         "vehicle_angular_velocity_groundtruth",
         FAST_US,
         ANGULAR_VELOCITY_FIELDS,
+    ),
+    topic(
+        "sensor_baro",
+        STATUS_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_sample"),
+            ("uint32_t", "device_id"),
+            ("float", "pressure"),
+            ("float", "temperature"),
+            ("uint32_t", "error_count"),
+        ],
     ),
 ];
 
