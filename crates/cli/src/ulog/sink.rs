@@ -1,28 +1,33 @@
 //! [`UlogSink`]: the engine's [`LogRow`]s as PX4 topics, so that `supertwist run` streams
 //! `log.ulg` beside `log.csv`.
 //!
+//! The vehicle topics carry the controller's estimate where it can differ from the truth
+//! ([`UlogConfig::estimate_differs`]: a navigation filter or a sensor model), and the
+//! `*_groundtruth` topics then carry the truth, as PX4 SITL logs them; otherwise they carry the
+//! truth (which is then the estimate) and no groundtruth topic is subscribed.
+//!
 //! | topic | from the row |
 //! |---|---|
-//! | `vehicle_local_position` | true position and velocity (NED about home), heading; valid flags set; `ref_lat/lon/alt` = home, `ref_timestamp` 0 (set before the flight) |
-//! | `vehicle_global_position` | true position as latitude/longitude (deg) and altitude (m AMSL) |
+//! | `vehicle_local_position` | position and velocity (NED about home), heading; valid flags = the estimate's position fix (xy) and altitude (z); `ref_lat/lon/alt` = home, `ref_timestamp` 0 (set before the flight) |
+//! | `vehicle_local_position_groundtruth`, `vehicle_attitude_groundtruth`, `vehicle_angular_velocity_groundtruth` | the true state, same fields and rates as their estimated twins |
+//! | `vehicle_global_position` | position as latitude/longitude (deg) and altitude (m AMSL) |
 //! | `vehicle_local_position_setpoint` | position reference and heading reference; `vx..vz`, `acceleration` NaN (PX4's "not set": the row has no velocity or acceleration reference) |
-//! | `vehicle_attitude` | true attitude quaternion (NED/FRD) |
+//! | `vehicle_attitude` | attitude quaternion (NED/FRD) |
 //! | `vehicle_attitude_setpoint` | attitude reference (Euler and `q_d`), `thrust_body` = (0, 0, −U1 / 4F_max); `yaw_sp_move_rate` NaN (not in the row) |
-//! | `vehicle_angular_velocity` | true body rates, FRD, rad/s |
-//! | `vehicle_rates_setpoint` | the rates the attitude STA drives the vehicle to: with z = Θ_r − Θ, σ = ż + k z = (Θ̇_r + k z) − Θ̇ (eqs. 10, 12, 14) vanishes at the Euler rates Θ̇ + σ_{φ,θ,ψ}, written as FRD body rates; `thrust_body` as above |
+//! | `vehicle_angular_velocity` | body rates, FRD, rad/s |
+//! | `vehicle_rates_setpoint` | the rates the attitude STA drives the vehicle to: with z = Θ_r − Θ, σ = ż + k z = (Θ̇_r + k z) − Θ̇ (eqs. 10, 12, 14) vanishes at the Euler rates Θ̇ + σ_{φ,θ,ψ} (the row's `rate_sp`, from the estimate of the controller's latest update), written as FRD body rates; `thrust_body` as above |
 //! | `vehicle_torque_setpoint` | U2..U4 in FRD, normalised by the largest torque about each axis: d (F_max − F_min) for roll and pitch, 2κ (F_max − F_min) for yaw |
 //! | `vehicle_thrust_setpoint` | (0, 0, −U1 / 4F_max) |
-//! | `actuator_motors` | the controller's rotor-speed commands (its own mixer on U1..U4) as (ω − ω_min)/(ω_max − ω_min) ∈ [0, 1]; NaN when disarmed, as PX4 |
+//! | `actuator_motors` | the controller's rotor-speed commands (the row's `w_cmd`) as (ω − ω_min)/(ω_max − ω_min) ∈ [0, 1]; NaN when disarmed, as PX4 |
 //! | `actuator_outputs` | the same commands as PWM, 1000..2000 µs; 900 µs disarmed (PX4's `PWM_MAIN_*` defaults) |
 //! | `esc_status` | actual rotor speeds as rpm, four ESCs online, armed flags |
 //! | `vehicle_status` | mode (`nav_state`), the user's intended mode, arming, failsafe |
 //! | `vehicle_land_detected` | `landed` = `ground_contact` = the plant's ground contact |
 //!
+//! The sensor, pilot, mission and controller-status topics are in [`super::more`].
+//!
 //! F_max, F_min, d, κ = c/b, ω_min, ω_max are the controller's nominal parameters (what PX4 would
-//! call its actuator effectiveness). The rate setpoint uses σ of the controller (computed from
-//! its estimate at its latest update) with the true Euler rates of the row: exact with perfect
-//! sensors and a controller update every plant step (the defaults), otherwise off by the
-//! estimate's rate error and the rate change since the update.
+//! call its actuator effectiveness).
 //!
 //! `vehicle_status.failsafe` and `nav_state_user_intention` come from the run's mode switches
 //! ([`LogSink::event`]): a switch for "RC lost", "requires a position fix" or "requires an
@@ -32,17 +37,22 @@
 //! The run's records are also written as logged strings at their time: refusals and failsafes at
 //! [`LogLevel::Warning`], the rest at [`LogLevel::Notice`].
 //!
-//! Each topic is written when its interval (see [`super::topics`]) has elapsed, `vehicle_status`
-//! and `vehicle_land_detected` also when they change, and every topic at the last row (in
-//! [`UlogSink::finish`]), so the log ends where the run ended. Nothing is allocated per row.
+//! Each topic is written when its interval (see [`super::topics`]) has elapsed, `vehicle_status`,
+//! `vehicle_land_detected` and the change-driven topics of [`super::more`] also when they
+//! change, a sensor whose model is on at each new sample, and every topic at the last row (in
+//! [`UlogSink::finish`]), so the log ends where the run ended. The sink should get every
+//! plant step (`supertwist run` feeds it every step, whatever the rate of `log.csv`): the
+//! ideal IMU and the angular acceleration are differences of successive rows. Nothing is
+//! allocated per row.
 
 use std::io::{self, Write};
 
 use supertwist_control::mixer::Mixer;
 use supertwist_control::ModeReason;
 use supertwist_control::{FlightMode, NominalParams};
-use supertwist_sim::{LogRow, LogSink};
+use supertwist_sim::{EstimateRow, LogRow, LogSink};
 
+use super::more::Derived;
 use super::topics::{self as t, LogRates, TopicId, ESC_SLOTS, TOPICS};
 use super::writer::{ParamValue, UlogWriter};
 use super::{micros, nav_state, px4, LogLevel, UlogInfo, MAV_TYPE, SYS_AUTOSTART};
@@ -50,15 +60,59 @@ use crate::frames::{self, GeoPoint, LocalFrame};
 
 const N: usize = TOPICS.len();
 
+/// What the sink needs to know of the run beyond its rows (see [`UlogSink::with_config`]).
+#[derive(Clone, Debug)]
+pub struct UlogConfig {
+    /// Home, the origin of the local frame.
+    pub home: GeoPoint,
+    /// The controller's nominal parameters (its mixer, the normalisation of thrust, torque,
+    /// motor commands and STA integrals).
+    pub vehicle: NominalParams,
+    /// Gravity of the plant, m/s² (the ideal accelerometer's specific force).
+    pub gravity_mps2: f64,
+    /// Earth magnetic field, µT, ENU (the ideal magnetometer).
+    pub mag_field_ut: [f64; 3],
+    /// Horizontal and vertical position accuracy of the GPS model (1σ), m: its `eph`, `epv`.
+    pub gps_accuracy_m: [f64; 2],
+    /// The controller's estimate can differ from the truth (`[estimator] kind = "ekf"` or a
+    /// sensor model on): the vehicle topics then carry the estimate and the `*_groundtruth`
+    /// topics the truth, as in PX4 SITL.
+    pub estimate_differs: bool,
+    /// The mission items as (target, ENU m about home; PX4 `position_setpoint` type).
+    pub mission: Vec<([f64; 3], u8)>,
+    /// Logging rates.
+    pub rates: LogRates,
+}
+
+impl UlogConfig {
+    /// Home `home` and nominal parameters `vehicle`; perfect sensors (the estimate is the
+    /// truth), standard gravity 9.81 m/s², a field of 20 µT north and 45 µT down, no mission,
+    /// PX4's default rates.
+    pub fn new(home: GeoPoint, vehicle: &NominalParams) -> Self {
+        Self {
+            home,
+            vehicle: *vehicle,
+            gravity_mps2: 9.81,
+            mag_field_ut: [0.0, 20.0, -45.0],
+            gps_accuracy_m: [0.0, 0.0],
+            estimate_differs: false,
+            mission: Vec::new(),
+            rates: LogRates::default(),
+        }
+    }
+}
+
 /// Normalisation constants from the controller's nominal parameters.
 #[derive(Clone, Copy, Debug)]
-struct Scale {
+pub(super) struct Scale {
     /// 4 F_max, N.
-    thrust_n: f64,
+    pub(super) thrust_n: f64,
     /// Largest roll, pitch, yaw torque, N m.
-    torque_nm: [f64; 3],
+    pub(super) torque_nm: [f64; 3],
     /// ω_min, ω_max, rad/s.
-    omega: [f64; 2],
+    pub(super) omega: [f64; 2],
+    /// I_x, I_y, I_z, kg m².
+    pub(super) inertia: [f64; 3],
 }
 
 impl Scale {
@@ -72,11 +126,12 @@ impl Scale {
             thrust_n: 4.0 * f_max,
             torque_nm: [p.arm_length * span, p.arm_length * span, 2.0 * kappa * span],
             omega: [w_min, w_max],
+            inertia: [p.ixx, p.iyy, p.izz],
         }
     }
 }
 
-fn ratio(x: f64, full: f64) -> f64 {
+pub(super) fn ratio(x: f64, full: f64) -> f64 {
     if full > 0.0 {
         x / full
     } else {
@@ -108,17 +163,19 @@ fn parse_switch(text: &str) -> Option<(FlightMode, FlightMode, &str)> {
 
 /// The sink (see the module documentation).
 pub struct UlogSink<W: Write> {
-    writer: UlogWriter<W>,
-    local: LocalFrame,
-    home: GeoPoint,
+    pub(super) writer: UlogWriter<W>,
+    pub(super) local: LocalFrame,
+    pub(super) home: GeoPoint,
     mixer: Mixer,
-    scale: Scale,
+    pub(super) scale: Scale,
     rates: LogRates,
     next_us: [u64; N],
     last_us: [Option<u64>; N],
     last_row: Option<LogRow>,
     status: Status,
     esc_counter: u16,
+    pub(super) cfg: UlogConfig,
+    pub(super) derived: Derived,
 }
 
 impl<W: Write> UlogSink<W> {
@@ -133,24 +190,40 @@ impl<W: Write> UlogSink<W> {
         home: GeoPoint,
         vehicle: &NominalParams,
     ) -> io::Result<Self> {
-        let local =
-            LocalFrame::new(home).map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
+        Self::with_config(w, params, UlogConfig::new(home, vehicle))
+    }
+
+    /// A sink writing to `w` with parameters [`MAV_TYPE`], [`SYS_AUTOSTART`] then `params`,
+    /// for the run described by `cfg`.
+    pub fn with_config(w: W, params: &[(&str, f32)], cfg: UlogConfig) -> io::Result<Self> {
+        let local = LocalFrame::new(cfg.home)
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e))?;
         let mut all = Vec::with_capacity(params.len() + 2);
         all.push(("MAV_TYPE", ParamValue::Int(MAV_TYPE)));
         all.push(("SYS_AUTOSTART", ParamValue::Int(SYS_AUTOSTART)));
         all.extend(params.iter().map(|(n, v)| (*n, ParamValue::Float(*v))));
+        let mut subscribed = [true; N];
+        for id in [
+            t::LOCAL_POSITION_GROUNDTRUTH,
+            t::ATTITUDE_GROUNDTRUTH,
+            t::ANGULAR_VELOCITY_GROUNDTRUTH,
+        ] {
+            subscribed[id as usize] = cfg.estimate_differs;
+        }
         Ok(Self {
-            writer: UlogWriter::with_info(w, &all, &UlogInfo::default())?,
+            writer: UlogWriter::with_subscriptions(w, &all, &UlogInfo::default(), &subscribed)?,
             local,
-            home,
-            mixer: Mixer::new(vehicle),
-            scale: Scale::of(vehicle),
-            rates: LogRates::default(),
+            home: cfg.home,
+            mixer: Mixer::new(&cfg.vehicle),
+            scale: Scale::of(&cfg.vehicle),
+            rates: cfg.rates,
             next_us: [0; N],
             last_us: [None; N],
             last_row: None,
             status: Status::default(),
             esc_counter: 0,
+            derived: Derived::default(),
+            cfg,
         })
     }
 
@@ -171,7 +244,7 @@ impl<W: Write> UlogSink<W> {
         if let Some(row) = self.last_row {
             let t_us = micros(row.t);
             for id in 0..N as TopicId {
-                if self.last_us[id as usize] != Some(t_us) {
+                if self.subscribed(id) && self.last_us[id as usize] != Some(t_us) {
                     self.write_topic(id, &row, t_us)?;
                 }
             }
@@ -221,16 +294,71 @@ impl<W: Write> UlogSink<W> {
         ratio(row.u[0], self.scale.thrust_n)
     }
 
-    /// Motor commands in [0, 1] (NaN when disarmed).
+    /// Motor commands in [0, 1] (NaN when disarmed): the controller's rotor-speed commands
+    /// when the row has them, else its mixer on the row's U1..U4.
     fn motor_controls(&self, row: &LogRow) -> [f64; 4] {
         if !row.armed {
             return [f64::NAN; 4];
         }
         let [w_min, w_max] = self.scale.omega;
-        self.mixer
-            .mix(row.u)
-            .rotor_speed
-            .map(|w| ratio(w - w_min, w_max - w_min))
+        let w = if row.w_cmd.iter().all(|w| w.is_finite()) && row.w_cmd != [0.0; 4] {
+            row.w_cmd
+        } else {
+            self.mixer.mix(row.u).rotor_speed
+        };
+        w.map(|w| ratio(w - w_min, w_max - w_min).clamp(0.0, 1.0))
+    }
+
+    /// Whether topic `id` has a subscription in this log.
+    pub(super) fn subscribed(&self, id: TopicId) -> bool {
+        self.cfg.estimate_differs
+            || !matches!(
+                id,
+                t::LOCAL_POSITION_GROUNDTRUTH
+                    | t::ATTITUDE_GROUNDTRUTH
+                    | t::ANGULAR_VELOCITY_GROUNDTRUTH
+            )
+    }
+
+    /// The state the vehicle topics carry: the estimate when it can differ from the truth,
+    /// else the truth (always valid).
+    fn vehicle_state(&self, row: &LogRow) -> EstimateRow {
+        if self.cfg.estimate_differs {
+            row.est
+        } else {
+            EstimateRow {
+                pos: row.pos,
+                vel: row.vel,
+                euler: row.euler,
+                euler_rate: row.euler_rate,
+                position_valid: true,
+                altitude_valid: true,
+            }
+        }
+    }
+
+    fn write_local_position(
+        &mut self,
+        id: TopicId,
+        tsec: f64,
+        state: ([f64; 3], [f64; 3], f64, bool, bool),
+    ) -> io::Result<()> {
+        let (pos, vel, yaw, xy_valid, z_valid) = state;
+        let p = frames::enu_to_ned(pos);
+        let v = frames::enu_to_ned(vel);
+        let h = self.home;
+        let (xy, z) = (u8::from(xy_valid), u8::from(z_valid));
+        self.writer
+            .data(id, tsec)
+            .f32s(&p)
+            .f32s(&v)
+            .f32(frames::yaw_enu_to_ned(yaw))
+            .f64(h.lat_deg)
+            .f64(h.lon_deg)
+            .f32(h.alt_m)
+            .u64(0)
+            .bytes(&[xy, z, xy, z, xy, z])
+            .end()
     }
 
     fn write_topic(&mut self, id: TopicId, row: &LogRow, t_us: u64) -> io::Result<()> {
@@ -238,22 +366,22 @@ impl<W: Write> UlogSink<W> {
         let ts = t_us;
         let tsec = row.t;
         let nan3 = [f64::NAN; 3];
+        let EstimateRow {
+            pos: est_pos,
+            vel: est_vel,
+            euler: est_euler,
+            euler_rate: est_rate,
+            position_valid: pos_valid,
+            altitude_valid: alt_valid,
+        } = self.vehicle_state(row);
         match id {
-            t::LOCAL_POSITION => {
-                let p = frames::enu_to_ned(row.pos);
-                let v = frames::enu_to_ned(row.vel);
-                let h = self.home;
-                self.writer
-                    .data(id, tsec)
-                    .f32s(&p)
-                    .f32s(&v)
-                    .f32(frames::yaw_enu_to_ned(row.euler[2]))
-                    .f64(h.lat_deg)
-                    .f64(h.lon_deg)
-                    .f32(h.alt_m)
-                    .u64(0)
-                    .bytes(&[1, 1, 1, 1, 1, 1])
-                    .end()
+            t::LOCAL_POSITION => self.write_local_position(
+                id,
+                tsec,
+                (est_pos, est_vel, est_euler[2], pos_valid, alt_valid),
+            ),
+            t::LOCAL_POSITION_GROUNDTRUTH => {
+                self.write_local_position(id, tsec, (row.pos, row.vel, row.euler[2], true, true))
             }
             t::LOCAL_POSITION_SETPOINT => {
                 let p = frames::enu_to_ned(row.pos_ref);
@@ -266,7 +394,7 @@ impl<W: Write> UlogSink<W> {
                     .end()
             }
             t::GLOBAL_POSITION => {
-                let g = self.local.to_geodetic(row.pos);
+                let g = self.local.to_geodetic(est_pos);
                 self.writer
                     .data(id, tsec)
                     .u64(ts)
@@ -276,6 +404,10 @@ impl<W: Write> UlogSink<W> {
                     .end()
             }
             t::ATTITUDE => {
+                let q = frames::quat_ned_from_euler_enu(est_euler);
+                self.writer.data(id, tsec).u64(ts).f32s(&q).end()
+            }
+            t::ATTITUDE_GROUNDTRUTH => {
                 let q = frames::quat_ned_from_euler_enu(row.euler);
                 self.writer.data(id, tsec).u64(ts).f32s(&q).end()
             }
@@ -292,13 +424,15 @@ impl<W: Write> UlogSink<W> {
                     .end()
             }
             t::ANGULAR_VELOCITY => {
+                let w = frames::body_rates_frd(est_euler, est_rate);
+                self.writer.data(id, tsec).u64(ts).f32s(&w).end()
+            }
+            t::ANGULAR_VELOCITY_GROUNDTRUTH => {
                 let w = frames::body_rates_frd(row.euler, row.euler_rate);
                 self.writer.data(id, tsec).u64(ts).f32s(&w).end()
             }
             t::RATES_SETPOINT => {
-                let r = row.euler_rate;
-                let s = &row.sigma;
-                let sp = frames::body_rates_frd(row.euler, [r[0] + s[3], r[1] + s[4], r[2] + s[5]]);
+                let sp = frames::body_rates_frd(est_euler, row.rate_sp);
                 let thrust = self.thrust_fraction(row);
                 self.writer
                     .data(id, tsec)
@@ -392,7 +526,7 @@ impl<W: Write> UlogSink<W> {
                 let g = row.on_ground as u8;
                 self.writer.data(id, tsec).bytes(&[g, g]).end()
             }
-            _ => Ok(()),
+            _ => self.write_more(id, row, t_us),
         }
     }
 }
@@ -411,16 +545,27 @@ pub fn event_level(text: &str) -> LogLevel {
 impl<W: Write> LogSink for UlogSink<W> {
     fn record(&mut self, row: &LogRow) -> io::Result<()> {
         let t_us = micros(row.t);
+        self.derived.observe(row, self.cfg.gravity_mps2);
         self.last_row = Some(*row);
         if self.status.mode != Some(row.mode) {
             self.status.mode = Some(row.mode);
             self.status.nav_since_us = t_us;
         }
         for id in 0..N as TopicId {
+            if !self.subscribed(id) {
+                continue;
+            }
+            // A sensor topic with its model on is written at each new sample, not by interval.
+            if let Some(new) = self.new_sample(id, row) {
+                if new && self.last_us[id as usize] != Some(t_us) {
+                    self.write_topic(id, row, t_us)?;
+                }
+                continue;
+            }
             let changed = match id {
                 t::STATUS => self.status.written != Some(self.status_key(row)),
                 t::LAND_DETECTED => self.status.landed_written != Some(row.on_ground),
-                _ => false,
+                _ => self.changed(id, row),
             };
             if self.due(id, t_us, changed) {
                 self.write_topic(id, row, t_us)?;
