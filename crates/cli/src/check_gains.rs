@@ -22,7 +22,7 @@ use anyhow::{bail, Context, Result};
 use std::fmt::Write;
 use std::path::Path;
 use supertwist_control::gain_conditions::{self, GainMargin};
-use supertwist_control::{Gains, NominalParams};
+use supertwist_control::Gains;
 use supertwist_sim::LogRow;
 
 /// Default δ_i when none is given and no log is read: 0.1 for every channel (in λ's units). A
@@ -96,12 +96,10 @@ pub fn read_log(path: &Path) -> Result<Vec<LogRow>> {
     Ok(rows)
 }
 
-/// Estimates δ from `dir/log.csv`, for the controller's `nominal` parameters and `gains`; δ_i
-/// is the `judge` statistic of the ratio.
+/// Estimates δ from `dir/log.csv` (its logged V_i and f̂_i); δ_i is the `judge` statistic of
+/// the ratio.
 pub fn delta_from_log(
     dir: &Path,
-    nominal: &NominalParams,
-    gains: &Gains,
     kind: Perturbation,
     sigma_floor: f64,
     judge: Percentile,
@@ -114,7 +112,7 @@ pub fn delta_from_log(
         sigma_floor,
         kind,
         judge,
-        estimates: Box::new(estimate_delta(&rows, nominal, gains, kind, sigma_floor)),
+        estimates: Box::new(estimate_delta(&rows, kind, sigma_floor)),
     })
 }
 

@@ -711,7 +711,7 @@ fn cmd_check_gains(c: CheckGainsCmd) -> Result<ExitCode> {
                 JudgeArg::P99 => Percentile::P99,
                 JudgeArg::Max => Percentile::Max,
             };
-            check_gains::delta_from_log(dir, &config.vehicle, &gains, kind, c.sigma_floor, judge)?
+            check_gains::delta_from_log(dir, kind, c.sigma_floor, judge)?
         }
         None => DeltaSource::Given(c.delta.map(|d| d.0).unwrap_or([DEFAULT_DELTA; 6])),
     };

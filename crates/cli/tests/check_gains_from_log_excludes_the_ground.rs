@@ -45,7 +45,7 @@ fn ground_contacts(dir: &std::path::Path) -> Vec<(f64, bool)> {
 fn maxima_fall_in_the_air_and_the_exit_code_is_the_verdict() {
     let dir = scratch("check-gains-ground");
     write(&dir, "hop.toml", HOP);
-    supertwist_ok(&dir, &["run", "hop.toml", "--out", "o"]);
+    supertwist_ok(&dir, &["run", "hop.toml", "--out", "o", "--log-full"]);
     let rows = ground_contacts(&dir.join("o"));
     let contacts: Vec<f64> = rows.iter().filter(|r| r.1).map(|r| r.0).collect();
     assert!(
@@ -65,7 +65,7 @@ fn maxima_fall_in_the_air_and_the_exit_code_is_the_verdict() {
     assert!(out.contains("What the verdict means"), "{out}");
 
     // The estimate table: channel, p50, p99, max, t max, max |f̄| | used, floor, ground, excl.
-    let mut seen = 0;
+    let (mut seen, mut with_max) = (0, 0);
     for line in out.lines().filter(|l| l.contains(" | ")) {
         let f: Vec<&str> = line.split_whitespace().collect();
         let name_len = if f[0] == "x" || f[0] == "y" || f[0] == "z" {
@@ -77,6 +77,10 @@ fn maxima_fall_in_the_air_and_the_exit_code_is_the_verdict() {
             continue; // the conditions table
         }
         seen += 1;
+        if f[name_len + 3] == "-" {
+            continue; // no sample above the floor in this channel
+        }
+        with_max += 1;
         let t_max: f64 = f[name_len + 3].parse().unwrap();
         let near = contacts
             .iter()
@@ -90,6 +94,7 @@ fn maxima_fall_in_the_air_and_the_exit_code_is_the_verdict() {
         assert!(ground > 0, "{line}: samples near the ground are counted");
     }
     assert_eq!(seen, 6, "{out}");
+    assert!(with_max >= 5, "{out}");
 }
 
 #[test]
