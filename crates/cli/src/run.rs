@@ -233,7 +233,15 @@ pub fn run_flown_by(
         scenario.home(),
         &config.vehicle,
     )
-    .with_context(|| format!("cannot write {}", ulog_path.display()))?;
+    .with_context(|| format!("cannot write {}", ulog_path.display()))?
+    .with_battery(crate::ulog::BatteryLog::new(
+        scenario.battery.cells,
+        [
+            scenario.battery.low_threshold,
+            scenario.battery.critical_threshold,
+            scenario.battery.emergency_threshold,
+        ],
+    ));
 
     std::thread::scope(|scope| {
         let (mut csv, csv_writer) = pipeline::spawn(scope, "log.csv", csv, move |csv| {

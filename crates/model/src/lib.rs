@@ -32,6 +32,7 @@
 #![warn(missing_docs)]
 
 pub mod aero;
+pub mod battery;
 mod dynamics;
 pub mod kinematics;
 pub mod params;
@@ -40,6 +41,7 @@ pub mod rotor;
 pub mod state;
 pub mod wind;
 
+pub use battery::{Battery, BatteryParams};
 pub use params::{ParamError, Params};
 pub use plant::{Dynamics, Integrator, Plant, StepReport, Touchdown};
 pub use state::State;

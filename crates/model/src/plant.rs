@@ -318,6 +318,21 @@ impl Plant {
     pub fn max_rotor_force(&self) -> f64 {
         self.params.max_rotor_force()
     }
+
+    /// Lowers the highest rotor speed the motors reach from the next step on to `fraction` of
+    /// `Params::omega_max` (clamped to [ω_min / ω_max, 1]; NaN reads as 1): a sagging battery
+    /// voltage, since a motor's top speed is proportional to its voltage.
+    pub fn set_rotor_speed_limit_fraction(&mut self, fraction: f64) {
+        let p = &self.params;
+        let f = if fraction.is_nan() { 1.0 } else { fraction };
+        self.coeffs.w_max = (f.min(1.0) * p.omega_max).max(p.omega_min);
+    }
+
+    /// The highest rotor speed the motors reach now, rad/s (`Params::omega_max` unless lowered
+    /// by [`Plant::set_rotor_speed_limit_fraction`]).
+    pub fn rotor_speed_limit(&self) -> f64 {
+        self.coeffs.w_max
+    }
 }
 
 fn validate_state(params: &Params, s: &State) -> Result<(), ParamError> {

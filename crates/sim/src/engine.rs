@@ -49,9 +49,12 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use serde::Serialize;
 use supertwist_control::{
-    Command, Controller, Estimate, Event, Events, FlightMode, Inputs, Sticks, Telemetry,
+    Command, Controller, Estimate, Event, Events, FlightMode, Inputs, ItemKind, MissionItem,
+    Real, Sticks, Telemetry, Vec3, YawSetting,
 };
-use supertwist_model::{Plant, State, Wind};
+use supertwist_model::{Battery, Plant, State, Wind};
+
+use crate::commander::{BatteryMonitor, BatteryWarning, FailsafeAction};
 
 use crate::log::{LogRow, LogSink};
 use crate::metrics::{Metrics, MetricsAccumulator, SwitchRecord};
@@ -175,7 +178,14 @@ pub fn initial_state(scenario: &Scenario) -> State {
     }
 }
 
-fn fill_row(row: &mut LogRow, t: f64, plant: &Plant, tel: &Telemetry, wind: &Vector3<f64>) {
+fn fill_row(
+    row: &mut LogRow,
+    t: f64,
+    plant: &Plant,
+    tel: &Telemetry,
+    wind: &Vector3<f64>,
+    battery: Option<&Battery>,
+) {
     let s = plant.state();
     row.t = t;
     row.mode = tel.mode;
@@ -193,6 +203,10 @@ fn fill_row(row: &mut LogRow, t: f64, plant: &Plant, tel: &Telemetry, wind: &Vec
     row.saturated = tel.saturated;
     row.armed = tel.armed;
     row.on_ground = s.on_ground;
+    (row.battery_v, row.battery_a, row.battery_soc) = match battery {
+        Some(b) => (b.voltage_v(), b.current_a(), b.soc()),
+        None => (f64::NAN, f64::NAN, f64::NAN),
+    };
 }
 
 /// Runs `scenario` with the given sensor model (the estimator hook), streaming rows into `sink`.
@@ -346,6 +360,15 @@ pub struct Simulation<'a> {
     inputs: Option<Inputs>,
     /// End the run at the update that reports landed and disarmed.
     stop_when_landed: bool,
+    /// The battery pack (`[battery] enabled`), stepped after every plant step.
+    battery: Option<Battery>,
+    /// `[battery] sag`: the pack's voltage limits the rotors' top speed.
+    battery_sag: bool,
+    /// The low-battery levels and failsafe (PX4's commander).
+    monitor: BatteryMonitor,
+    /// The latest battery warning and how many there were.
+    battery_warning: Option<BatteryWarning>,
+    battery_warnings: u32,
 }
 
 impl<'a> Simulation<'a> {
@@ -406,6 +429,13 @@ impl<'a> Simulation<'a> {
             initial_state(scenario),
         )
         .map_err(|e| invalid(e.to_string()))?;
+        let battery = if scenario.battery.enabled {
+            Some(Battery::new(scenario.battery.params()).map_err(|e| {
+                invalid(format!("battery.{}: {e}", e.field))
+            })?)
+        } else {
+            None
+        };
         let mut controller =
             Controller::new(scenario.controller_config(), sim.initial_mode.flight_mode());
         controller
@@ -454,6 +484,11 @@ impl<'a> Simulation<'a> {
             wall,
             inputs: None,
             stop_when_landed: false,
+            battery,
+            battery_sag: scenario.battery.sag,
+            monitor: BatteryMonitor::new(&scenario.battery),
+            battery_warning: None,
+            battery_warnings: 0,
         };
         s.update_and_observe();
         Ok(s)
@@ -629,7 +664,18 @@ impl<'a> Simulation<'a> {
         }
         let cmd = self.cmd.rotor_speed_cmd;
         let (mode, pos_ref) = (self.telemetry.mode, self.row.pos_ref);
+        if let (true, Some(b)) = (self.battery_sag, self.battery.as_ref()) {
+            self.plant
+                .set_rotor_speed_limit_fraction(b.voltage_fraction());
+        }
         let report = self.plant.step(&cmd, self.dt);
+        if let Some(b) = self.battery.as_mut() {
+            b.step(
+                &self.plant.state().rotor_speed,
+                self.scenario.vehicle.torque_coeff,
+                self.dt,
+            );
+        }
         self.wind = report.wind;
         self.k += 1;
         let t_s = self.time();
@@ -657,14 +703,22 @@ impl<'a> Simulation<'a> {
             self.update_controller(k, t);
             self.updated = true;
         }
-        fill_row(&mut self.row, t, &self.plant, &self.telemetry, &self.wind);
+        fill_row(
+            &mut self.row,
+            t,
+            &self.plant,
+            &self.telemetry,
+            &self.wind,
+            self.battery.as_ref(),
+        );
         self.metrics.observe(&self.row);
     }
 
     fn update_controller(&mut self, k: u64, t: f64) {
-        let result = &mut self.result;
         self.sensors
             .estimate(t, self.plant.state(), &mut self.estimate);
+        self.battery_failsafe(t);
+        let result = &mut self.result;
         let scheduled = self.schedule.poll(k);
         let request = match (self.mode_request.take(), scheduled) {
             (Some(m), Some((_, superseded))) => Some((m, superseded + 1)),
@@ -744,6 +798,61 @@ impl<'a> Simulation<'a> {
             });
         }
         self.cmd = cmd;
+    }
+
+    /// The low-battery levels (see [`crate::commander`]): a new level is recorded as an event;
+    /// a return or a landing is asked of the controller as a one-item mission (`rtl` or `land`
+    /// here) flown in autonomous mode, requested at this update.
+    fn battery_failsafe(&mut self, t: f64) {
+        let Some(b) = self.battery.as_ref() else {
+            return;
+        };
+        let in_flight = self.controller.is_armed() && !self.plant.state().on_ground;
+        let Some(w) = self.monitor.update(b.soc(), in_flight) else {
+            return;
+        };
+        let p = self.plant.state().position;
+        let item = |kind, target: Vector3<f64>| MissionItem {
+            kind,
+            target: Vec3::new(target.x as Real, target.y as Real, target.z as Real),
+            yaw: YawSetting::Hold,
+            acceptance_radius_m: None,
+            hold_s: 0.0,
+            speed_mps: None,
+        };
+        let mission = match w.action {
+            FailsafeAction::Warn => None,
+            FailsafeAction::Return => Some(item(
+                ItemKind::ReturnToLaunch,
+                Vector3::new(0.0, 0.0, p.z),
+            )),
+            FailsafeAction::Land => Some(item(ItemKind::Land, Vector3::new(p.x, p.y, 0.0))),
+        };
+        let mut text = w.text();
+        if let Some(m) = mission {
+            match self.controller.set_mission(&[m]) {
+                Ok(()) => self.mode_request = Some(FlightMode::Autonomous),
+                Err(e) => text = format!("{text} refused by the controller: {e:?}"),
+            }
+        }
+        push(
+            &mut self.result.events,
+            EventRecord { t_s: t, text },
+            &mut self.result.records_dropped,
+        );
+        self.battery_warning = Some(w);
+        self.battery_warnings += 1;
+    }
+
+    /// The battery pack, if `[battery] enabled`.
+    pub fn battery(&self) -> Option<&Battery> {
+        self.battery.as_ref()
+    }
+
+    /// The latest low-battery warning (see [`crate::commander`]) and the number of warnings so
+    /// far (a driver compares it to see a new one).
+    pub fn battery_warning(&self) -> (Option<BatteryWarning>, u32) {
+        (self.battery_warning, self.battery_warnings)
     }
 
     /// The run's result: status (completed if it has not failed, also when called before the

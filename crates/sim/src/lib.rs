@@ -15,6 +15,7 @@
 
 pub mod campaign;
 pub mod chattering;
+pub mod commander;
 pub mod engine;
 pub mod frames;
 pub mod imu;

@@ -24,6 +24,9 @@
 //! | `saturated` | 0/1 | the mixer saturated a rotor command at this controller update |
 //! | `armed` | 0/1 | the motors are armed (the controller disarms after a detected landing) |
 //! | `on_ground` | 0/1 | the plant is in ground contact (landed) after this step |
+//! | `battery_v` | V | battery terminal voltage under load (NaN: `[battery] enabled = false`) |
+//! | `battery_a` | A | battery current over the step that ended at `t` (NaN when disabled) |
+//! | `battery_soc` | 0..1 | battery state of charge, the remaining fraction (NaN when disabled) |
 //!
 //! Row `t` pairs the true state at `t` with the controller output computed at the latest
 //! controller update at or before `t` (at `t` itself when the controller runs every step).
@@ -67,11 +70,17 @@ pub struct LogRow {
     pub armed: bool,
     /// The plant is in ground contact after this step (`on_ground`, 0 or 1).
     pub on_ground: bool,
+    /// Battery terminal voltage, V (`battery_v`; NaN without a battery).
+    pub battery_v: f64,
+    /// Battery current, A (`battery_a`; NaN without a battery).
+    pub battery_a: f64,
+    /// Battery state of charge, 0..1 (`battery_soc`; NaN without a battery).
+    pub battery_soc: f64,
 }
 
 impl LogRow {
     /// CSV header, in the column order of [`LogRow::write_csv`].
-    pub const CSV_HEADER: &'static str = "t,mode,x,y,z,vx,vy,vz,roll,pitch,yaw,roll_rate,pitch_rate,yaw_rate,x_ref,y_ref,z_ref,roll_ref,pitch_ref,yaw_ref,u1,u2,u3,u4,f1,f2,f3,f4,w1,w2,w3,w4,wind_x,wind_y,wind_z,sigma_x,sigma_y,sigma_z,sigma_roll,sigma_pitch,sigma_yaw,saturated,armed,on_ground";
+    pub const CSV_HEADER: &'static str = "t,mode,x,y,z,vx,vy,vz,roll,pitch,yaw,roll_rate,pitch_rate,yaw_rate,x_ref,y_ref,z_ref,roll_ref,pitch_ref,yaw_ref,u1,u2,u3,u4,f1,f2,f3,f4,w1,w2,w3,w4,wind_x,wind_y,wind_z,sigma_x,sigma_y,sigma_z,sigma_roll,sigma_pitch,sigma_yaw,saturated,armed,on_ground,battery_v,battery_a,battery_soc";
 }
 
 /// Where the engine streams log rows. Implementations must not allocate per row.
@@ -122,7 +131,7 @@ impl LogSink for MemorySink {
 }
 
 /// Number of columns of [`LogRow::CSV_HEADER`].
-pub const CSV_COLUMNS: usize = 44;
+pub const CSV_COLUMNS: usize = 47;
 
 impl LogRow {
     /// A row of zeros at t = 0 in manual mode (the engine's scratch row before the first fill).
@@ -143,6 +152,9 @@ impl LogRow {
         saturated: false,
         armed: false,
         on_ground: false,
+        battery_v: 0.0,
+        battery_a: 0.0,
+        battery_soc: 0.0,
     };
 
     /// Euclidean distance between the true position and its reference, m.
@@ -216,6 +228,10 @@ impl LogRow {
         put(Field::Text(flag(self.saturated)))?;
         put(Field::Text(flag(self.armed)))?;
         put(Field::Text(flag(self.on_ground)))?;
+        for v in [self.battery_v, self.battery_a, self.battery_soc] {
+            put(Field::Text(b","))?;
+            put(Field::Num(v))?;
+        }
         put(Field::Text(b"\n"))
     }
 
@@ -286,6 +302,9 @@ impl LogRow {
         row.saturated = flag(i)?;
         row.armed = flag(i + 1)?;
         row.on_ground = flag(i + 2)?;
+        row.battery_v = num(i + 3)?;
+        row.battery_a = num(i + 4)?;
+        row.battery_soc = num(i + 5)?;
         Ok(row)
     }
 }

@@ -66,8 +66,13 @@ pub enum Action {
     SetMode(FlightMode),
     /// Hold the current point (AUTO.LOITER): GPS fixed, entered where the vehicle is.
     Hold,
-    /// Arm the motors (COMPONENT_ARM_DISARM, param1 = 1).
-    Arm,
+    /// Arm the motors (COMPONENT_ARM_DISARM, param1 = 1). Refused while a pre-arm check
+    /// fails (see [`super::telemetry::VehicleSnapshot::prearm_failure`]) unless `force`
+    /// (param2 = 21196).
+    Arm {
+        /// Arm even if a pre-arm check fails.
+        force: bool,
+    },
     /// Disarm the motors (COMPONENT_ARM_DISARM, param1 = 0); `force` (param2 = 21196, PX4's
     /// code) disarms in flight too.
     Disarm {
@@ -83,6 +88,14 @@ pub enum Action {
     Land,
     /// Return home and land (NAV_RETURN_TO_LAUNCH).
     ReturnToLaunch,
+    /// Fly to a point and hold there (DO_REPOSITION: MAVSDK's `goto_location`,
+    /// QGroundControl's "go to location"), reported as AUTO.LOITER as PX4 does.
+    Reposition {
+        /// Target, m ENU about home.
+        target: [f64; 3],
+        /// Ground speed of the leg, m/s (`None`: the cruise speed).
+        speed_mps: Option<f64>,
+    },
     /// Start the loaded mission (MISSION_START).
     MissionStart,
     /// A complete, validated mission was uploaded (local ENU about home), with the ground

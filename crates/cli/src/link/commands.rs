@@ -94,7 +94,8 @@ impl Link {
         match cmd {
             MavCmd::MAV_CMD_COMPONENT_ARM_DISARM => {
                 if p[0] == 1.0 {
-                    self.push_action(Action::Arm, Some(command("arm")));
+                    let force = p[1] == FORCE_ARM_DISARM;
+                    self.push_action(Action::Arm { force }, Some(command("arm")));
                 } else if p[0] == 0.0 {
                     let force = p[1] == FORCE_ARM_DISARM;
                     self.push_action(Action::Disarm { force }, Some(command("disarm")));
@@ -152,6 +153,16 @@ impl Link {
                 }
             }
             MavCmd::MAV_CMD_NAV_LAND => self.push_action(Action::Land, Some(command("land"))),
+            MavCmd::MAV_CMD_DO_REPOSITION => match self.reposition_target(p, frame) {
+                Ok(target) => {
+                    let speed_mps = (p[0].is_finite() && p[0] > 0.0).then_some(p[0]);
+                    self.push_action(
+                        Action::Reposition { target, speed_mps },
+                        Some(command("reposition")),
+                    )
+                }
+                Err(reason) => self.deny_now(cmd, from, "reposition", &reason),
+            },
             MavCmd::MAV_CMD_NAV_RETURN_TO_LAUNCH => {
                 self.push_action(Action::ReturnToLaunch, Some(command("return to launch")))
             }
@@ -241,6 +252,67 @@ impl Link {
 pub const FORCE_ARM_DISARM: f64 = 21196.0;
 
 impl Link {
+    /// The target of a DO_REPOSITION, m ENU about home: param5/param6 latitude and longitude
+    /// (degrees in COMMAND_LONG, degE7 in COMMAND_INT; NaN or INT32_MAX: the current horizontal
+    /// position), param7 the altitude in the command's frame (COMMAND_LONG and frame GLOBAL:
+    /// AMSL, as PX4 reads it; GLOBAL_RELATIVE_ALT: above home; NaN: the current altitude). The
+    /// target must lie within [`supertwist_sim::scenario::MAX_DISTANCE_M`] of home and at most
+    /// [`MAX_TAKEOFF_ALT_M`] above it, and not below home.
+    fn reposition_target(&self, p: [f64; 7], frame: Option<MavFrame>) -> Result<[f64; 3], String> {
+        let here = self.last.position_enu;
+        let int = frame.is_some();
+        let angle = |v: f64| -> Option<f64> {
+            if int {
+                (v != i32::MAX as f64).then_some(v * 1e-7)
+            } else {
+                v.is_finite().then_some(v)
+            }
+        };
+        let home = self.local.home();
+        let (lat, lon) = match (angle(p[4]), angle(p[5])) {
+            (Some(lat), Some(lon)) => (lat, lon),
+            _ => {
+                let g = self.local.to_geodetic(here);
+                (g.lat_deg, g.lon_deg)
+            }
+        };
+        if !((-90.0..=90.0).contains(&lat) && (-180.0..=180.0).contains(&lon)) {
+            return Err(format!(
+                "latitude {lat} and longitude {lon}: expected degrees in [-90, 90] and [-180, 180]"
+            ));
+        }
+        let relative = matches!(
+            frame,
+            Some(
+                MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT
+                    | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+            )
+        );
+        let alt_amsl = if !p[6].is_finite() {
+            self.local.to_geodetic(here).alt_m
+        } else if relative {
+            home.alt_m + p[6]
+        } else {
+            p[6]
+        };
+        let enu = self.local.to_enu(crate::frames::GeoPoint {
+            lat_deg: lat,
+            lon_deg: lon,
+            alt_m: alt_amsl,
+        });
+        let max = supertwist_sim::scenario::MAX_DISTANCE_M;
+        if !(enu.iter().all(|v| v.is_finite())
+            && enu[0].hypot(enu[1]) <= max
+            && (0.0..=MAX_TAKEOFF_ALT_M).contains(&enu[2]))
+        {
+            return Err(format!(
+                "target ({lat:.7}, {lon:.7}, {alt_amsl:.1} m AMSL) is {:.1} m east, {:.1} m north                  and {:.1} m above home: expected within {max} m of home and 0..{MAX_TAKEOFF_ALT_M}                  m above it",
+                enu[0], enu[1], enu[2]
+            ));
+        }
+        Ok(enu)
+    }
+
     /// The message REQUEST_MESSAGE asks for by id, built now: AUTOPILOT_VERSION, HOME_POSITION,
     /// GPS_GLOBAL_ORIGIN, and every telemetry stream. `None` for other ids.
     fn message_now(&self, id: f64) -> Option<MavMessage> {
@@ -257,7 +329,7 @@ impl Link {
         let s = telemetry::Stream::ALL
             .into_iter()
             .find(|s| s.message_id() as f64 == id)?;
-        Some(self.stream_message(s))
+        self.stream_message(s)
     }
 }
 

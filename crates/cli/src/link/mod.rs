@@ -723,7 +723,7 @@ impl Link {
             ));
         }
         let now_us = crate::ulog::micros(now);
-        let mut due = [false; 9];
+        let mut due = [false; telemetry::Stream::ALL.len()];
         self.sched.due(now_us, |s| {
             due[telemetry::Stream::ALL
                 .iter()
@@ -734,15 +734,19 @@ impl Link {
             if !due[i] {
                 continue;
             }
-            let msg = self.stream_message(*s);
-            self.push(msg);
+            if let Some(msg) = self.stream_message(*s) {
+                self.push(msg);
+            }
         }
     }
 
-    /// The message of one telemetry stream, now.
-    fn stream_message(&self, s: telemetry::Stream) -> MavMessage {
+    /// The message of one telemetry stream, now (`None`: nothing to send, e.g. no battery).
+    fn stream_message(&self, s: telemetry::Stream) -> Option<MavMessage> {
         let snapshot = &self.last;
-        match s {
+        if s == telemetry::Stream::BatteryStatus {
+            return telemetry::battery_status(snapshot);
+        }
+        Some(match s {
             telemetry::Stream::Heartbeat => telemetry::heartbeat(snapshot),
             telemetry::Stream::SysStatus => {
                 let rx = &self.stats.rx;
@@ -763,7 +767,8 @@ impl Link {
             telemetry::Stream::MissionCurrent => {
                 telemetry::mission_current(snapshot, self.missions.stored().len() as u16)
             }
-        }
+            telemetry::Stream::BatteryStatus => return telemetry::battery_status(snapshot),
+        })
     }
 
     fn resolve_pending(&mut self, s: &VehicleSnapshot) {

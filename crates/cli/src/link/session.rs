@@ -50,11 +50,15 @@ use supertwist_control::{
     Events, FlightMode, ItemKind, MissionItem, ModeReason, Sticks, Vec3, YawSetting,
 };
 use supertwist_sim::{
-    scenario::MAX_STEPS, LogRow, LogSink, RunResult, RunStatus, Scenario, Simulation,
+    commander::{BatteryLevel, FailsafeAction},
+    scenario::MAX_STEPS,
+    LogRow, LogSink, RunResult, RunStatus, Scenario, Simulation,
 };
 
 use super::{
     px4_mode::Px4Mode,
+    telemetry::BatterySnapshot,
+    Severity,
     transport::{TransportStats, UdpTransport},
     Action, ActionResult, ItemNumbers, Link, LinkConfig, LinkStats, PendingAction, VehicleSnapshot,
 };
@@ -67,6 +71,15 @@ pub const TICK_S: f64 = 0.01;
 /// s. Documented choice: 1 s (PX4's COM_RC_LOSS_T is 0.5 s; a ground station's joystick is
 /// sent at 10–50 Hz over a link less steady than a radio).
 pub const RC_TIMEOUT_S: f64 = 1.0;
+
+/// Time on the ground after a landing before the vehicle disarms itself, s: PX4's
+/// `COM_DISARM_LAND` default (2 s). Counted from touchdown; a landing the controller detects
+/// itself (the land and return modes) disarms earlier, at its land detection.
+pub const DISARM_LAND_S: f64 = 2.0;
+
+/// Time armed on the ground without taking off before the vehicle disarms itself, s: PX4's
+/// `COM_DISARM_PRFLT` default (10 s).
+pub const DISARM_PREFLIGHT_S: f64 = 10.0;
 
 /// Default duration of a link session, s of simulated time: one hour. A scenario's own duration
 /// (80 s for the forest fire) is too short for flying from a ground station.
@@ -229,6 +242,37 @@ pub struct Vehicle {
     last_index: u16,
     /// The ground station's last mode request as a PX4 mode (reported in HEARTBEAT).
     task: Option<Px4Mode>,
+    /// While armed: when it was armed, whether it has left the ground since, and since when it
+    /// is on the ground (auto-disarm).
+    arm_watch: Option<ArmWatch>,
+    /// Battery warnings already reported.
+    battery_warnings_seen: u32,
+}
+
+/// What auto-disarm watches while the vehicle is armed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ArmWatch {
+    armed_at_s: f64,
+    flew: bool,
+    ground_since_s: f64,
+}
+
+/// Why the vehicle cannot be armed now (PX4's pre-arm checks), `None` when it can.
+pub fn prearm_failure(sim: &Simulation) -> Option<&'static str> {
+    let est = sim.estimate();
+    if !est.position_valid {
+        Some("no position fix")
+    } else if !est.altitude_valid {
+        Some("no altitude estimate")
+    } else if sim
+        .battery_warning()
+        .0
+        .is_some_and(|w| w.level >= BatteryLevel::Low)
+    {
+        Some("battery low")
+    } else {
+        None
+    }
 }
 
 impl Vehicle {
@@ -245,7 +289,62 @@ impl Vehicle {
             home: scenario.home(),
             last_index: 0,
             task: None,
+            arm_watch: None,
+            battery_warnings_seen: 0,
         }
+    }
+
+    /// What PX4's commander does beside the controller, once per tick: reports new battery
+    /// warnings (STATUSTEXT) and follows the engine's low-battery return or landing (named
+    /// AUTO.RTL or AUTO.LAND), and disarms on the ground ([`DISARM_LAND_S`] after a touchdown,
+    /// [`DISARM_PREFLIGHT_S`] after arming without taking off).
+    pub fn commander(&mut self, sim: &mut Simulation, link: &mut Link, now_s: f64) {
+        let (warning, count) = sim.battery_warning();
+        if count != self.battery_warnings_seen {
+            self.battery_warnings_seen = count;
+            if let Some(w) = warning {
+                let severity = match w.level {
+                    BatteryLevel::Ok | BatteryLevel::Low => Severity::MAV_SEVERITY_WARNING,
+                    BatteryLevel::Critical => Severity::MAV_SEVERITY_CRITICAL,
+                    BatteryLevel::Emergency => Severity::MAV_SEVERITY_EMERGENCY,
+                };
+                link.statustext(severity, &w.text());
+                let task = match w.action {
+                    FailsafeAction::Warn => None,
+                    FailsafeAction::Return => Some(Px4Mode::AutoRtl),
+                    FailsafeAction::Land => Some(Px4Mode::AutoLand),
+                };
+                if task.is_some() {
+                    self.flying = Flying::Command;
+                    self.task = task;
+                }
+            }
+        }
+        if !sim.controller().is_armed() {
+            self.arm_watch = None;
+            return;
+        }
+        let on_ground = sim.plant().state().on_ground;
+        let w = self.arm_watch.get_or_insert(ArmWatch {
+            armed_at_s: now_s,
+            flew: !on_ground,
+            ground_since_s: now_s,
+        });
+        if !on_ground {
+            w.flew = true;
+            w.ground_since_s = now_s;
+            return;
+        }
+        let text = if w.flew && now_s - w.ground_since_s >= DISARM_LAND_S - 1e-9 {
+            format!("landed: disarmed after {DISARM_LAND_S} s on the ground")
+        } else if !w.flew && now_s - w.armed_at_s >= DISARM_PREFLIGHT_S - 1e-9 {
+            format!("disarmed: no take-off within {DISARM_PREFLIGHT_S} s of arming")
+        } else {
+            return;
+        };
+        sim.controller_mut().disarm();
+        self.arm_watch = None;
+        link.statustext(Severity::MAV_SEVERITY_INFO, &text);
     }
 
     /// The mission the ground station uploaded (or the scenario's).
@@ -298,6 +397,7 @@ impl Vehicle {
             Action::Takeoff { .. } => Some(Px4Mode::AutoTakeoff),
             Action::Land => Some(Px4Mode::AutoLand),
             Action::ReturnToLaunch => Some(Px4Mode::AutoRtl),
+            Action::Reposition { .. } => Some(Px4Mode::AutoLoiter),
             Action::MissionStart => Some(Px4Mode::AutoMission),
             _ => None,
         };
@@ -341,9 +441,17 @@ impl Vehicle {
                 sim.request_mode(m);
                 None
             }
-            Action::Arm => {
+            Action::Arm { force } => {
+                if let (false, Some(why)) = (force, prearm_failure(sim)) {
+                    return Some(ActionResult::Denied(format!("Preflight Fail: {why}")));
+                }
                 sim.controller_mut().arm();
                 None
+            }
+            Action::Reposition { target, speed_mps } => {
+                let mut wp = item(ItemKind::Waypoint, target);
+                wp.speed_mps = speed_mps.map(|v| v as _);
+                self.command_mission(sim, "reposition", wp)
             }
             Action::Disarm { force } => {
                 if !force && sim.controller().is_armed() && !sim.plant().state().on_ground {
@@ -505,6 +613,15 @@ impl Vehicle {
             mission_index: index,
             mission_complete: complete,
             home: self.home,
+            battery: sim.battery().map(|b| BatterySnapshot {
+                voltage_v: b.voltage_v(),
+                current_a: b.current_a(),
+                remaining: b.soc(),
+                consumed_ah: b.consumed_ah(),
+                cells: b.params().cells,
+                warning: sim.battery_warning().0.map_or(0, |w| w.level as u8),
+            }),
+            prearm_failure: prearm_failure(sim),
             task: match (self.task, self.flying) {
                 // A finished take-off holds there, as PX4's AUTO.LOITER after AUTO.TAKEOFF.
                 (Some(Px4Mode::AutoTakeoff), Flying::Command) if tel.mission_complete => {
@@ -629,6 +746,7 @@ pub fn run_link(scenario: &Scenario, args: &LinkArgs) -> Result<LinkOutcome> {
             }
         }
         vehicle.rc_watchdog(&mut sim, now);
+        vehicle.commander(&mut sim, &mut link, now);
         for _ in 0..steps_per_tick {
             let end = sim.step();
             if sim.controller_updated() {
@@ -724,7 +842,7 @@ mod tests {
             v.apply(&mut sim, 0.0, Action::MissionStart),
             Some(ActionResult::Denied(_))
         ));
-        assert_eq!(v.apply(&mut sim, 0.0, Action::Arm), None);
+        assert_eq!(v.apply(&mut sim, 0.0, Action::Arm { force: false }), None);
         assert!(sim.controller().is_armed());
         // Take-off flies a one-item mission in autonomous mode and hides it from the ground
         // station's mission.

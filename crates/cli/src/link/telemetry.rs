@@ -3,7 +3,8 @@
 //! scheduler in simulated time.
 
 use mavlink::dialects::common::{
-    GpsFixType, MavAutopilot, MavLandedState, MavMessage, MavModeFlag, MavState,
+    GpsFixType, MavAutopilot, MavBatteryChargeState, MavBatteryFault, MavBatteryFunction,
+    MavBatteryMode, MavBatteryType, BATTERY_STATUS_DATA, MavLandedState, MavMessage, MavModeFlag, MavState,
     MavSysStatusSensor, MavSysStatusSensorExtended, MavType, MavVtolState, MissionState,
     ATTITUDE_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA,
     HEARTBEAT_DATA, HOME_POSITION_DATA, LOCAL_POSITION_NED_DATA, MISSION_CURRENT_DATA,
@@ -54,6 +55,29 @@ pub struct VehicleSnapshot {
     /// The ground station's last mode request as a PX4 mode (AUTO sub-mode or hold), if any:
     /// HEARTBEAT names it while the controller flies it (see [`Px4Mode::reported`]).
     pub task: Option<Px4Mode>,
+    /// The battery, if simulated (`[battery] enabled`): BATTERY_STATUS and SYS_STATUS.
+    pub battery: Option<BatterySnapshot>,
+    /// Why the vehicle cannot be armed now (PX4's pre-arm checks: position fix, altitude
+    /// estimate, battery), `None` when it can: SYS_STATUS's PREARM_CHECK health bit, and the
+    /// reason an arm command is refused with.
+    pub prearm_failure: Option<&'static str>,
+}
+
+/// The battery as the link reports it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BatterySnapshot {
+    /// Terminal voltage, V.
+    pub voltage_v: f64,
+    /// Current, A.
+    pub current_a: f64,
+    /// Remaining charge, 0..1.
+    pub remaining: f64,
+    /// Charge drawn since start, Ah.
+    pub consumed_ah: f64,
+    /// Cells in series.
+    pub cells: u32,
+    /// Warning level: 0 ok, 1 low, 2 critical, 3 emergency (PX4's `battery_status.warning`).
+    pub warning: u8,
 }
 
 impl Default for VehicleSnapshot {
@@ -77,6 +101,8 @@ impl Default for VehicleSnapshot {
             mission_complete: false,
             home: GeoPoint::DEFAULT_HOME,
             task: None,
+            battery: None,
+            prearm_failure: None,
         }
     }
 }
@@ -104,6 +130,8 @@ pub struct StreamRates {
     pub extended_sys_state_hz: f64,
     /// MISSION_CURRENT (also sent on every change of the active item).
     pub mission_current_hz: f64,
+    /// BATTERY_STATUS (only with a simulated battery).
+    pub battery_status_hz: f64,
 }
 
 impl Default for StreamRates {
@@ -118,6 +146,7 @@ impl Default for StreamRates {
             vfr_hud_hz: 4.0,
             extended_sys_state_hz: 1.0,
             mission_current_hz: 1.0,
+            battery_status_hz: 1.0,
         }
     }
 }
@@ -134,10 +163,11 @@ pub(crate) enum Stream {
     VfrHud,
     ExtendedSysState,
     MissionCurrent,
+    BatteryStatus,
 }
 
 impl Stream {
-    pub(crate) const ALL: [Stream; 9] = [
+    pub(crate) const ALL: [Stream; 10] = [
         Stream::Heartbeat,
         Stream::SysStatus,
         Stream::Attitude,
@@ -147,6 +177,7 @@ impl Stream {
         Stream::VfrHud,
         Stream::ExtendedSysState,
         Stream::MissionCurrent,
+        Stream::BatteryStatus,
     ];
 
     /// The MAVLink message id the stream sends.
@@ -162,6 +193,7 @@ impl Stream {
             Stream::VfrHud => VFR_HUD_DATA::ID,
             Stream::ExtendedSysState => EXTENDED_SYS_STATE_DATA::ID,
             Stream::MissionCurrent => MISSION_CURRENT_DATA::ID,
+            Stream::BatteryStatus => BATTERY_STATUS_DATA::ID,
         }
     }
 
@@ -177,6 +209,7 @@ impl Stream {
             Stream::VfrHud => r.vfr_hud_hz,
             Stream::ExtendedSysState => r.extended_sys_state_hz,
             Stream::MissionCurrent => r.mission_current_hz,
+            Stream::BatteryStatus => r.battery_status_hz,
         }
     }
 }
@@ -196,19 +229,19 @@ fn period_of(hz: f64) -> u64 {
 /// Due times of the streams in integer microseconds of simulated time (no drift).
 #[derive(Clone, Debug)]
 pub(crate) struct Scheduler {
-    period_us: [u64; 9],
-    next_us: [u64; 9],
+    period_us: [u64; Stream::ALL.len()],
+    next_us: [u64; Stream::ALL.len()],
 }
 
 impl Scheduler {
     pub(crate) fn new(rates: &StreamRates) -> Self {
-        let mut period_us = [0u64; 9];
+        let mut period_us = [0u64; Stream::ALL.len()];
         for (i, s) in Stream::ALL.iter().enumerate() {
             period_us[i] = period_of(s.rate(rates));
         }
         Self {
             period_us,
-            next_us: [0; 9],
+            next_us: [0; Stream::ALL.len()],
         }
     }
 
@@ -311,12 +344,18 @@ pub fn heartbeat(s: &VehicleSnapshot) -> MavMessage {
     })
 }
 
-/// SYS_STATUS: the simulated sensors and controllers present and healthy (GPS healthy only with
-/// a position fix); battery unknown; `drop_rate_comm` in 0.01 % of received frames rejected.
+/// SYS_STATUS: the simulated sensors and controllers present, enabled and healthy, as
+/// MAVSDK's health checks read them: gyro, accelerometer, magnetometer always healthy (simulated,
+/// nothing to calibrate); GPS healthy with a position fix, barometer with an altitude estimate;
+/// battery healthy above the critical level; PREARM_CHECK healthy when the vehicle can be armed
+/// ([`VehicleSnapshot::prearm_failure`] is `None`). Battery voltage (mV), current (cA) and
+/// remaining (%) from the simulated pack, or unknown (UINT16_MAX, −1, −1) without one;
+/// `drop_rate_comm` in 0.01 % of received frames rejected.
 pub fn sys_status(s: &VehicleSnapshot, rejected_fraction: f64) -> MavMessage {
     use MavSysStatusSensor as S;
-    let present = S::MAV_SYS_STATUS_SENSOR_3D_GYRO
+    let mut present = S::MAV_SYS_STATUS_SENSOR_3D_GYRO
         | S::MAV_SYS_STATUS_SENSOR_3D_ACCEL
+        | S::MAV_SYS_STATUS_SENSOR_3D_MAG
         | S::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
         | S::MAV_SYS_STATUS_SENSOR_GPS
         | S::MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
@@ -324,7 +363,12 @@ pub fn sys_status(s: &VehicleSnapshot, rejected_fraction: f64) -> MavMessage {
         | S::MAV_SYS_STATUS_SENSOR_YAW_POSITION
         | S::MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL
         | S::MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
-        | S::MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS;
+        | S::MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
+        | S::MAV_SYS_STATUS_AHRS
+        | S::MAV_SYS_STATUS_PREARM_CHECK;
+    if s.battery.is_some() {
+        present |= S::MAV_SYS_STATUS_SENSOR_BATTERY;
+    }
     let mut health = present;
     if !s.position_valid {
         health.remove(S::MAV_SYS_STATUS_SENSOR_GPS);
@@ -332,24 +376,87 @@ pub fn sys_status(s: &VehicleSnapshot, rejected_fraction: f64) -> MavMessage {
     if !s.altitude_valid {
         health.remove(S::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE);
     }
+    if s.battery.is_some_and(|b| b.warning >= 2) {
+        health.remove(S::MAV_SYS_STATUS_SENSOR_BATTERY);
+    }
+    if s.prearm_failure.is_some() {
+        health.remove(S::MAV_SYS_STATUS_PREARM_CHECK);
+    }
+    let (voltage, current, remaining) = match &s.battery {
+        Some(b) => (
+            sat_u16(b.voltage_v * 1000.0).min(u16::MAX - 1),
+            sat_i16(b.current_a * 100.0),
+            battery_percent(b.remaining),
+        ),
+        None => (u16::MAX, -1, -1),
+    };
     MavMessage::SYS_STATUS(SYS_STATUS_DATA {
         onboard_control_sensors_present: present,
         onboard_control_sensors_enabled: present,
         onboard_control_sensors_health: health,
         load: 0,
-        voltage_battery: u16::MAX,
-        current_battery: -1,
+        voltage_battery: voltage,
+        current_battery: current,
         drop_rate_comm: sat_u16(rejected_fraction * 10_000.0),
         errors_comm: 0,
         errors_count1: 0,
         errors_count2: 0,
         errors_count3: 0,
         errors_count4: 0,
-        battery_remaining: -1,
+        battery_remaining: remaining,
         onboard_control_sensors_present_extended: MavSysStatusSensorExtended::empty(),
         onboard_control_sensors_enabled_extended: MavSysStatusSensorExtended::empty(),
         onboard_control_sensors_health_extended: MavSysStatusSensorExtended::empty(),
     })
+}
+
+/// Remaining charge 0..1 as MAVLink's whole percent 0..100.
+fn battery_percent(remaining: f64) -> i8 {
+    if remaining.is_nan() {
+        -1
+    } else {
+        (remaining * 100.0).round().clamp(0.0, 100.0) as i8
+    }
+}
+
+/// BATTERY_STATUS of the simulated pack (id 0, a LiPo for all flight systems): per-cell
+/// voltages (mV; the pack's voltage split evenly, PX4 also reports cells so when it measures
+/// only the pack), current (cA), charge consumed (mAh), remaining (%), charge state from the
+/// warning level. `None` without a battery.
+pub fn battery_status(s: &VehicleSnapshot) -> Option<MavMessage> {
+    let b = s.battery?;
+    let mut voltages = [u16::MAX; 10];
+    let mut voltages_ext = [0u16; 4];
+    let cells = b.cells.max(1) as usize;
+    let cell_mv = sat_u16(b.voltage_v / cells as f64 * 1000.0).min(u16::MAX - 1);
+    for v in voltages.iter_mut().take(cells.min(10)) {
+        *v = cell_mv;
+    }
+    for v in voltages_ext.iter_mut().take(cells.saturating_sub(10).min(4)) {
+        *v = cell_mv;
+    }
+    let charge_state = match b.warning {
+        0 => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK,
+        1 => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_LOW,
+        2 => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_CRITICAL,
+        _ => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_EMERGENCY,
+    };
+    Some(MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
+        current_consumed: sat_i32(b.consumed_ah * 1000.0),
+        energy_consumed: -1,
+        temperature: i16::MAX,
+        voltages,
+        current_battery: sat_i16(b.current_a * 100.0),
+        id: 0,
+        battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_ALL,
+        mavtype: MavBatteryType::MAV_BATTERY_TYPE_LIPO,
+        battery_remaining: battery_percent(b.remaining),
+        time_remaining: 0,
+        charge_state,
+        voltages_ext,
+        mode: MavBatteryMode::MAV_BATTERY_MODE_UNKNOWN,
+        fault_bitmask: MavBatteryFault::empty(),
+    }))
 }
 
 /// ATTITUDE: NED/FRD Euler angles (rad) and FRD body rates (rad/s).
@@ -646,7 +753,7 @@ mod tests {
     #[test]
     fn scheduler_meets_rates_without_drift() {
         let mut sch = Scheduler::new(&StreamRates::default());
-        let mut counts = [0usize; 9];
+        let mut counts = [0usize; 10];
         // 10 s of ticks at 100 Hz.
         for k in 0..1000u64 {
             sch.due(k * 10_000, |s| {

@@ -393,7 +393,7 @@ fn arm_disarm_land_rtl_start_become_actions_acked_at_next_tick() {
         (
             MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
             [1.0, 0.0],
-            Action::Arm,
+            Action::Arm { force: false },
         ),
         (
             MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,

@@ -25,7 +25,7 @@ pub mod writer;
 #[cfg(test)]
 mod tests;
 
-pub use sink::{event_level, UlogSink};
+pub use sink::{event_level, BatteryLog, UlogSink};
 pub use topics::{LogRates, ACTUATOR_SLOTS};
 pub use writer::{ParamValue, UlogWriter};
 

@@ -119,6 +119,7 @@ pub struct UlogSink<W: Write> {
     last_row: Option<LogRow>,
     status: Status,
     esc_counter: u16,
+    battery: BatteryLog,
 }
 
 impl<W: Write> UlogSink<W> {
@@ -151,7 +152,14 @@ impl<W: Write> UlogSink<W> {
             last_row: None,
             status: Status::default(),
             esc_counter: 0,
+            battery: BatteryLog::default(),
         })
+    }
+
+    /// The same sink with the battery's cell count and warning thresholds (`battery_status`).
+    pub fn with_battery(mut self, battery: BatteryLog) -> Self {
+        self.battery = battery;
+        self
     }
 
     /// The same sink logging at `rates` ([`LogRates::Full`]: every topic at every row).
@@ -392,8 +400,81 @@ impl<W: Write> UlogSink<W> {
                 let g = row.on_ground as u8;
                 self.writer.data(id, tsec).bytes(&[g, g]).end()
             }
+            t::BATTERY_STATUS => {
+                let connected = !row.battery_soc.is_nan();
+                let discharged_mah = if connected {
+                    self.battery.discharged_mah
+                } else {
+                    f64::NAN
+                };
+                self.writer
+                    .data(id, tsec)
+                    .bytes(&[connected as u8])
+                    .f32(row.battery_v)
+                    .f32(row.battery_a)
+                    .f32(row.battery_a)
+                    .f32(discharged_mah)
+                    .f32(row.battery_soc)
+                    .f32(f64::NAN)
+                    .bytes(&[self.battery.cells, 0, 0, self.battery.warning(row.battery_soc)])
+                    .end()
+            }
             _ => Ok(()),
         }
+    }
+}
+
+/// What `battery_status` needs beyond a row: the cell count, PX4's warning thresholds, and
+/// the charge drawn (integrated from the logged rows' current, so as fine as `--log-every`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BatteryLog {
+    /// Cells in series.
+    pub cells: u8,
+    /// Remaining charge of the low, critical and emergency levels (PX4 `BAT_LOW_THR`,
+    /// `BAT_CRIT_THR`, `BAT_EMERGEN_THR`).
+    pub thresholds: [f64; 3],
+    discharged_mah: f64,
+    last_t: Option<f64>,
+}
+
+impl Default for BatteryLog {
+    /// A 4S pack with PX4's default thresholds (0.15, 0.07, 0.05).
+    fn default() -> Self {
+        Self {
+            cells: 4,
+            thresholds: [0.15, 0.07, 0.05],
+            discharged_mah: 0.0,
+            last_t: None,
+        }
+    }
+}
+
+impl BatteryLog {
+    /// A pack of `cells` cells warning at these remaining charges (low, critical, emergency).
+    pub fn new(cells: u32, thresholds: [f64; 3]) -> Self {
+        Self {
+            cells: cells.min(u8::MAX as u32) as u8,
+            thresholds,
+            ..Self::default()
+        }
+    }
+
+    fn update(&mut self, row: &LogRow) {
+        if let Some(t0) = self.last_t {
+            let dt = row.t - t0;
+            if dt > 0.0 && row.battery_a.is_finite() {
+                self.discharged_mah += row.battery_a * dt / 3.6;
+            }
+        }
+        self.last_t = Some(row.t);
+    }
+
+    /// PX4's `battery_status.warning`: 0 none, 1 low, 2 critical, 3 emergency.
+    fn warning(&self, remaining: f64) -> u8 {
+        self.thresholds
+            .iter()
+            .filter(|t| remaining <= **t)
+            .count() as u8
     }
 }
 
@@ -412,6 +493,7 @@ impl<W: Write> LogSink for UlogSink<W> {
     fn record(&mut self, row: &LogRow) -> io::Result<()> {
         let t_us = micros(row.t);
         self.last_row = Some(*row);
+        self.battery.update(row);
         if self.status.mode != Some(row.mode) {
             self.status.mode = Some(row.mode);
             self.status.nav_since_us = t_us;

@@ -39,6 +39,8 @@ pub const ESC_STATUS: TopicId = 11;
 pub const STATUS: TopicId = 12;
 /// `vehicle_land_detected`.
 pub const LAND_DETECTED: TopicId = 13;
+/// `battery_status`.
+pub const BATTERY_STATUS: TopicId = 14;
 
 /// Number of `actuator_outputs.output` slots (PX4's).
 pub const ACTUATOR_SLOTS: usize = 16;
@@ -93,7 +95,7 @@ const POSITION_US: u64 = 20_000;
 const STATUS_US: u64 = 100_000;
 
 /// Every topic, indexed by [`TopicId`].
-pub const TOPICS: [Topic; 14] = [
+pub const TOPICS: [Topic; 15] = [
     topic(
         "vehicle_local_position",
         POSITION_US,
@@ -262,6 +264,26 @@ pub const TOPICS: [Topic; 14] = [
             ("uint64_t", "timestamp"),
             ("bool", "landed"),
             ("bool", "ground_contact"),
+        ],
+    ),
+    // PX4 `msg/BatteryStatus.msg` (v1.14), the fields the simulated pack has; 1 Hz as
+    // PX4's default profile logs it.
+    topic(
+        "battery_status",
+        1_000_000,
+        &[
+            ("uint64_t", "timestamp"),
+            ("bool", "connected"),
+            ("float", "voltage_v"),
+            ("float", "current_a"),
+            ("float", "current_average_a"),
+            ("float", "discharged_mah"),
+            ("float", "remaining"),
+            ("float", "temperature"),
+            ("uint8_t", "cell_count"),
+            ("uint8_t", "source"),
+            ("uint8_t", "id"),
+            ("uint8_t", "warning"),
         ],
     ),
 ];

@@ -161,6 +161,20 @@ pub(crate) const COMMENTS: &[(&str, &str)] = &[
     // [estimator]
     ("estimator", "What the controller sees: \"truth\" (the [sensors] outputs as they are) or \"ekf\" (the navigation filter's output only)"),
     ("estimator.kind", "\"truth\" (default) or \"ekf\""),
+    // [battery]
+    ("battery", "The battery pack (a LiPo: open-circuit voltage over state of charge, internal resistance, current from the rotors' shaft power over an efficiency) and the low-battery failsafe"),
+    ("battery.enabled", "Simulate the pack (false: battery columns NaN, battery unknown on the link, no failsafe)"),
+    ("battery.cells", "Cells in series (default: a 4S pack)"),
+    ("battery.capacity_ah", "Capacity, Ah"),
+    ("battery.internal_resistance_ohm", "Internal resistance of the pack, Ω (PX4's former BAT_R_INTERNAL, 5 mΩ per cell)"),
+    ("battery.efficiency", "Electrical-to-shaft efficiency of motors and ESCs, (0, 1] (documented choice)"),
+    ("battery.avionics_power_w", "Power of everything but the motors, W (documented choice)"),
+    ("battery.initial_soc", "State of charge at t = 0, 0..1"),
+    ("battery.sag", "The terminal voltage limits the rotors' top speed (false: the battery never changes the flight)"),
+    ("battery.low_threshold", "Remaining charge of the low level: a warning (PX4 BAT_LOW_THR)"),
+    ("battery.critical_threshold", "Remaining charge of the critical level (PX4 BAT_CRIT_THR)"),
+    ("battery.emergency_threshold", "Remaining charge of the emergency level (PX4 BAT_EMERGEN_THR)"),
+    ("battery.low_action", "What the low levels do (PX4 COM_LOW_BAT_ACT): \"warning\", \"return\" or \"land\" at critical, or \"return_then_land\" (return at critical, land at emergency)"),
     // [campaign]: Monte-Carlo campaigns (crate::campaign).
     ("campaign", "Monte-Carlo campaign (supertwist campaign): what varies from run to run. A distribution is { uniform = [lo, hi] } or { normal = [mean, sd] } (truncated at 3 sd); one left out does not vary"),
     ("campaign.runs", "Number of runs when --runs is not given"),

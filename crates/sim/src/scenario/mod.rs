@@ -13,6 +13,7 @@
 //! | `[[pilot]]` | [`StickKeyframe`](crate::pilot::StickKeyframe) | the pilot's stick keyframes |
 //! | `[[wind]]` | [`WindComponent`](supertwist_model::WindComponent) | the plant's wind components |
 //! | `[sensors]` | [`SensorsSection`] | GPS, barometer and IMU models of the estimate (perfect by default) |
+//! | `[battery]` | [`BatterySection`] | the battery pack and the low-battery failsafe |
 //! | `[campaign]` | [`CampaignSection`](crate::campaign::CampaignSection) | distributions of a Monte-Carlo campaign |
 //!
 //! Parsing has two stages. serde (with `deny_unknown_fields`) checks names and types; then
@@ -48,6 +49,7 @@
 //! shape against the parsed scenario, [`spans`] locations in the document, `commented` the
 //! default scenario written out with comments.
 
+pub mod battery;
 mod commented;
 pub(crate) mod error;
 pub mod layers;
@@ -60,6 +62,7 @@ mod shape;
 pub mod spans;
 mod validate;
 
+pub use battery::{BatterySection, LowBatteryAction};
 pub use error::ScenarioError;
 pub use limits::{
     MAX_DISTANCE_M, MAX_DT_S, MAX_FILE_BYTES, MAX_KEYFRAMES, MAX_STEPS, MAX_WIND_COMPONENTS,

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 use supertwist_control::ControllerConfig;
 use supertwist_model::{Dynamics, Integrator, Params, WindComponent};
 
+use super::battery::BatterySection;
 use super::sensors::{EstimatorSection, SensorsSection};
 use crate::campaign::spec::CampaignSection;
 use crate::pilot::StickKeyframe;
@@ -43,6 +44,9 @@ pub struct Scenario {
     pub estimator: EstimatorSection,
     /// Monte-Carlo campaign distributions (`supertwist campaign`). Default: nothing varies.
     pub campaign: CampaignSection,
+    /// `[battery]`: the battery pack and the low-battery failsafe. Default: a full 4S 5000 mAh
+    /// pack, simulated and reported, not acting on the flight.
+    pub battery: BatterySection,
 }
 
 impl Default for Scenario {
@@ -60,6 +64,7 @@ impl Default for Scenario {
             sensors: SensorsSection::default(),
             estimator: EstimatorSection::default(),
             campaign: CampaignSection::default(),
+            battery: BatterySection::default(),
         }
     }
 }

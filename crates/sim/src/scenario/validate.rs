@@ -51,6 +51,7 @@ impl Scenario {
         })?;
         self.sensors.validate()?;
         self.campaign.validate()?;
+        self.battery.validate()?;
         Ok(())
     }
 }

@@ -1,0 +1,197 @@
+//! What PX4's commander does with the battery: the low-battery levels and their failsafe.
+//!
+//! The flight controller (`supertwist-control`) knows modes, missions and landing; like PX4's
+//! `commander`, which sits beside the controllers, this layer watches the battery and, at a
+//! warning level, asks the controller for a return or a landing through its ordinary inputs (a
+//! mission and a mode request). The engine runs it at every controller update
+//! ([`crate::Simulation`]); `supertwist link` reports what it did to the ground station.
+//!
+//! Levels, as PX4's `battery_status.warning`: none, low (remaining ≤ `BAT_LOW_THR`),
+//! critical (≤ `BAT_CRIT_THR`), emergency (≤ `BAT_EMERGEN_THR`). The remaining charge only
+//! falls, so a level, once reached, stays (no hysteresis is needed). Each new level is reported
+//! once; its action ([`LowBatteryAction`], PX4's `COM_LOW_BAT_ACT`) is taken once, and only in
+//! flight (armed and off the ground).
+
+use crate::scenario::{BatterySection, LowBatteryAction};
+
+/// A battery warning level (PX4's `battery_status.warning`, MAVLink's MAV_BATTERY_CHARGE_STATE
+/// minus one).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+pub enum BatteryLevel {
+    /// Above the low threshold.
+    #[default]
+    Ok,
+    /// At or below `low_threshold`.
+    Low,
+    /// At or below `critical_threshold`.
+    Critical,
+    /// At or below `emergency_threshold`.
+    Emergency,
+}
+
+impl BatteryLevel {
+    /// The level's name, as a STATUSTEXT says it.
+    pub fn name(self) -> &'static str {
+        match self {
+            BatteryLevel::Ok => "ok",
+            BatteryLevel::Low => "low",
+            BatteryLevel::Critical => "critical",
+            BatteryLevel::Emergency => "emergency",
+        }
+    }
+}
+
+/// What the failsafe asks of the vehicle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FailsafeAction {
+    /// Warn only.
+    Warn,
+    /// Return to launch and land there.
+    Return,
+    /// Land where the vehicle is.
+    Land,
+}
+
+/// A new battery level and what it does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BatteryWarning {
+    /// The level reached.
+    pub level: BatteryLevel,
+    /// The remaining charge, 0..1.
+    pub remaining: f64,
+    /// What the vehicle does (an action is downgraded to [`FailsafeAction::Warn`] on the
+    /// ground or disarmed).
+    pub action: FailsafeAction,
+}
+
+impl BatteryWarning {
+    /// The one text of the warning, for the run's events and the ground station's STATUSTEXT,
+    /// e.g. "battery critical (6 % remaining): returning to launch".
+    pub fn text(&self) -> String {
+        let what = match self.action {
+            FailsafeAction::Warn => "",
+            FailsafeAction::Return => ": returning to launch",
+            FailsafeAction::Land => ": landing",
+        };
+        format!(
+            "battery {} ({:.0} % remaining){what}",
+            self.level.name(),
+            100.0 * self.remaining
+        )
+    }
+}
+
+/// The low-battery monitor: PX4's battery warning levels and `COM_LOW_BAT_ACT`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BatteryMonitor {
+    low: f64,
+    critical: f64,
+    emergency: f64,
+    action: LowBatteryAction,
+    level: BatteryLevel,
+}
+
+impl BatteryMonitor {
+    /// A monitor with the thresholds and action of `[battery]`, at level ok.
+    pub fn new(section: &BatterySection) -> Self {
+        Self {
+            low: section.low_threshold,
+            critical: section.critical_threshold,
+            emergency: section.emergency_threshold,
+            action: section.low_action,
+            level: BatteryLevel::Ok,
+        }
+    }
+
+    /// The level reached so far.
+    pub fn level(&self) -> BatteryLevel {
+        self.level
+    }
+
+    /// The level of a remaining charge.
+    pub fn level_of(&self, remaining: f64) -> BatteryLevel {
+        if remaining <= self.emergency {
+            BatteryLevel::Emergency
+        } else if remaining <= self.critical {
+            BatteryLevel::Critical
+        } else if remaining <= self.low {
+            BatteryLevel::Low
+        } else {
+            BatteryLevel::Ok
+        }
+    }
+
+    /// One update with the remaining charge (0..1); `in_flight` is armed and off the ground.
+    /// Returns the warning when a new (lower) level is reached.
+    pub fn update(&mut self, remaining: f64, in_flight: bool) -> Option<BatteryWarning> {
+        let level = self.level_of(remaining);
+        if level <= self.level {
+            return None;
+        }
+        self.level = level;
+        use LowBatteryAction as A;
+        let action = match (self.action, level) {
+            (_, BatteryLevel::Ok | BatteryLevel::Low) | (A::Warning, _) => FailsafeAction::Warn,
+            (A::Return, _) => FailsafeAction::Return,
+            (A::Land, _) => FailsafeAction::Land,
+            (A::ReturnThenLand, BatteryLevel::Critical) => FailsafeAction::Return,
+            (A::ReturnThenLand, BatteryLevel::Emergency) => FailsafeAction::Land,
+        };
+        // The first level seen may skip others (a pack that starts nearly empty): a return
+        // asked at the emergency level of `return` still returns.
+        let action = if in_flight {
+            action
+        } else {
+            FailsafeAction::Warn
+        };
+        Some(BatteryWarning {
+            level,
+            remaining,
+            action,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn monitor(action: LowBatteryAction) -> BatteryMonitor {
+        BatteryMonitor::new(&BatterySection {
+            low_action: action,
+            ..BatterySection::default()
+        })
+    }
+
+    #[test]
+    fn levels_warn_once_then_return_then_land() {
+        let mut m = monitor(LowBatteryAction::ReturnThenLand);
+        assert_eq!(m.update(0.5, true), None);
+        let w = m.update(0.15, true).unwrap();
+        assert_eq!((w.level, w.action), (BatteryLevel::Low, FailsafeAction::Warn));
+        assert_eq!(m.update(0.10, true), None, "reported once");
+        let w = m.update(0.07, true).unwrap();
+        assert_eq!(
+            (w.level, w.action),
+            (BatteryLevel::Critical, FailsafeAction::Return)
+        );
+        assert_eq!(w.text(), "battery critical (7 % remaining): returning to launch");
+        let w = m.update(0.049, true).unwrap();
+        assert_eq!(
+            (w.level, w.action),
+            (BatteryLevel::Emergency, FailsafeAction::Land)
+        );
+        assert_eq!(m.update(0.0, true), None);
+    }
+
+    #[test]
+    fn on_the_ground_or_with_warning_only_nothing_is_flown() {
+        let mut m = monitor(LowBatteryAction::Land);
+        let w = m.update(0.06, false).unwrap();
+        assert_eq!(w.action, FailsafeAction::Warn);
+        let mut m = monitor(LowBatteryAction::Warning);
+        assert_eq!(m.update(0.01, true).unwrap().action, FailsafeAction::Warn);
+        let mut m = monitor(LowBatteryAction::Return);
+        assert_eq!(m.update(0.01, true).unwrap().action, FailsafeAction::Return);
+    }
+}
