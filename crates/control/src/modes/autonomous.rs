@@ -10,6 +10,10 @@
 //!   descent rate limits. Legs join at rest, so the whole reference is C².
 //! - Take-off: a vertical leg from the current x/y to the item's z at
 //!   [`crate::Limits::takeoff_speed_mps`].
+//! - Implied take-off (PX4's, when a mission starts on the ground with a waypoint): a waypoint
+//!   begun within [`IMPLIED_TAKEOFF_HEIGHT_M`] of the ground (z = 0, home's height) and above
+//!   the vehicle, more than its acceptance radius away horizontally, is flown as a vertical
+//!   climb to the waypoint's height over the launch point at the take-off speed, then the leg.
 //! - Land: a horizontal leg to the item's x/y at the current altitude (skipped if already within
 //!   the acceptance radius), then a descent at [`crate::Limits::land_speed_mps`] (a [`Shaper`]
 //!   with the reference kept within [`super::land::LAND_LEASH_M`] of the vehicle) until the
@@ -53,6 +57,10 @@ pub const AUTO_YAW_ACCEL_RADS2: Real = 2.0;
 /// Jerk with which an entry junction unwinds the acceleration it starts with, m/s³. Documented
 /// choice: 4 m/s³ (1.5 m/s² unwound in 0.4 s, speed overshoot 0.3 m/s).
 pub const JUNCTION_JERK_MPS3: Real = 4.0;
+/// A waypoint begun below this height above the ground (z = 0) climbs vertically to its
+/// height first, m. Documented choice: 1 m, the land detector's "near the ground"
+/// ([`super::land::LAND_NEAR_GROUND_M`]): the vehicle is on or just off the ground.
+pub const IMPLIED_TAKEOFF_HEIGHT_M: Real = super::land::LAND_NEAR_GROUND_M;
 /// `FaceTravel` holds the heading on legs shorter than this horizontally, m (documented choice:
 /// the direction of a very short leg is mostly position noise).
 pub const FACE_TRAVEL_MIN_M: Real = 1.0;
@@ -94,6 +102,9 @@ pub struct Autonomous {
     ref_now: RefState3,
     complete: bool,
     events: ModeEvents,
+    /// The current leg is the vertical climb of an implied take-off; the item's own leg
+    /// follows.
+    climb_first: bool,
 }
 
 impl Default for Autonomous {
@@ -123,6 +134,7 @@ impl Autonomous {
             ref_now: rest,
             complete: false,
             events: ModeEvents::NONE,
+            climb_first: false,
         }
     }
 
@@ -170,6 +182,7 @@ impl Autonomous {
         let lim = &input.config.limits;
         let a = lim.accel_max_mps2;
         self.approach = false;
+        self.climb_first = false;
         self.t = 0.0;
         let (leg_end, speed) = match item.kind {
             ItemKind::Takeoff => {
@@ -180,6 +193,20 @@ impl Autonomous {
                     lim.land_speed_mps
                 });
                 (end, v)
+            }
+            ItemKind::Waypoint
+                if from.z < IMPLIED_TAKEOFF_HEIGHT_M
+                    && item.target.z > from.z + Self::radius(&item, input)
+                    && math::sqrt(
+                        (item.target.x - from.x) * (item.target.x - from.x)
+                            + (item.target.y - from.y) * (item.target.y - from.y),
+                    ) > Self::radius(&item, input) =>
+            {
+                self.climb_first = true;
+                (
+                    Vec3::new(from.x, from.y, item.target.z),
+                    lim.takeoff_speed_mps,
+                )
             }
             ItemKind::Waypoint => {
                 let d = item.target - from;
@@ -292,7 +319,10 @@ impl Autonomous {
             Phase::Leg => {
                 if self.t >= self.leg.duration() {
                     let end = self.leg.end_point();
-                    if self.approach {
+                    if self.climb_first {
+                        // The implied take-off's climb is done: fly the item's leg from here.
+                        self.begin_item(input, end);
+                    } else if self.approach {
                         self.start_descent(end);
                     } else {
                         self.phase = Phase::Accept;
