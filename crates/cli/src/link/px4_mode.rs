@@ -143,10 +143,13 @@ impl Px4Mode {
     /// The mode reported for the controller's `mode` while the link's last request was `task`
     /// (the AUTO sub-mode, or LOITER for a hold): the request's name when it is what the
     /// controller flies, otherwise the plain mapping (manual → MANUAL, altitude → ALTCTL,
-    /// gps_fixed → POSCTL, autonomous → AUTO.MISSION).
+    /// gps_fixed → POSCTL, autonomous → AUTO.MISSION). LOITER is also flown in autonomous mode
+    /// (the hold at the end of a take-off, a DO_REPOSITION), so it names autonomous too.
     pub const fn reported(mode: FlightMode, task: Option<Px4Mode>) -> Self {
         if let Some(t) = task {
-            if t.flight_mode() as u8 == mode as u8 {
+            let loiter_in_auto = matches!(t, Px4Mode::AutoLoiter)
+                && mode as u8 == FlightMode::Autonomous as u8;
+            if t.flight_mode() as u8 == mode as u8 || loiter_in_auto {
                 return t;
             }
         }
@@ -188,6 +191,11 @@ mod tests {
         );
         assert_eq!(
             Px4Mode::reported(GpsFixed, Some(Px4Mode::AutoLoiter)),
+            Px4Mode::AutoLoiter
+        );
+        // A reposition or a finished take-off holds in autonomous mode: LOITER.
+        assert_eq!(
+            Px4Mode::reported(Autonomous, Some(Px4Mode::AutoLoiter)),
             Px4Mode::AutoLoiter
         );
         // Degraded to altitude while the request was RTL: ALTCTL.
