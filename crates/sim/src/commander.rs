@@ -66,7 +66,8 @@ pub struct BatteryWarning {
 
 impl BatteryWarning {
     /// The one text of the warning, for the run's events and the ground station's STATUSTEXT,
-    /// e.g. "battery critical (6 % remaining): returning to launch".
+    /// e.g. "battery critical (6 % left): returning to launch" (short enough for one
+    /// STATUSTEXT chunk of 50 bytes).
     pub fn text(&self) -> String {
         let what = match self.action {
             FailsafeAction::Warn => "",
@@ -74,7 +75,7 @@ impl BatteryWarning {
             FailsafeAction::Land => ": landing",
         };
         format!(
-            "battery {} ({:.0} % remaining){what}",
+            "battery {} ({:.0} % left){what}",
             self.level.name(),
             100.0 * self.remaining
         )
@@ -89,6 +90,8 @@ pub struct BatteryMonitor {
     emergency: f64,
     action: LowBatteryAction,
     level: BatteryLevel,
+    /// The last action taken (not repeated).
+    acted: Option<FailsafeAction>,
 }
 
 impl BatteryMonitor {
@@ -100,6 +103,7 @@ impl BatteryMonitor {
             emergency: section.emergency_threshold,
             action: section.low_action,
             level: BatteryLevel::Ok,
+            acted: None,
         }
     }
 
@@ -137,13 +141,16 @@ impl BatteryMonitor {
             (A::ReturnThenLand, BatteryLevel::Critical) => FailsafeAction::Return,
             (A::ReturnThenLand, BatteryLevel::Emergency) => FailsafeAction::Land,
         };
-        // The first level seen may skip others (a pack that starts nearly empty): a return
-        // asked at the emergency level of `return` still returns.
-        let action = if in_flight {
+        // In flight only, and once: a return asked again at the emergency level (`return`)
+        // keeps the return already flown.
+        let action = if in_flight && Some(action) != self.acted {
             action
         } else {
             FailsafeAction::Warn
         };
+        if action != FailsafeAction::Warn {
+            self.acted = Some(action);
+        }
         Some(BatteryWarning {
             level,
             remaining,
@@ -175,7 +182,8 @@ mod tests {
             (w.level, w.action),
             (BatteryLevel::Critical, FailsafeAction::Return)
         );
-        assert_eq!(w.text(), "battery critical (7 % remaining): returning to launch");
+        assert_eq!(w.text(), "battery critical (7 % left): returning to launch");
+        assert!(w.text().len() <= 50);
         let w = m.update(0.049, true).unwrap();
         assert_eq!(
             (w.level, w.action),
@@ -192,6 +200,11 @@ mod tests {
         let mut m = monitor(LowBatteryAction::Warning);
         assert_eq!(m.update(0.01, true).unwrap().action, FailsafeAction::Warn);
         let mut m = monitor(LowBatteryAction::Return);
-        assert_eq!(m.update(0.01, true).unwrap().action, FailsafeAction::Return);
+        assert_eq!(m.update(0.06, true).unwrap().action, FailsafeAction::Return);
+        assert_eq!(
+            m.update(0.01, true).unwrap().action,
+            FailsafeAction::Warn,
+            "the return is not asked twice"
+        );
     }
 }
