@@ -1627,11 +1627,24 @@ fn force_disarm_message_interval_and_origin_are_answered() {
         n += all_of!(drain(&mut link), ATTITUDE).len();
     }
     assert!((490..=510).contains(&n), "{n} ATTITUDE in 10 s");
-    // An id we do not send: UNSUPPORTED.
+    // BATTERY_STATUS (147) is a stream (MAVSDK's `set_rate_battery`).
     gcs.send(
         &mut link,
         10.0,
-        cmd_long(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, params(&[147.0, 1e6])),
+        cmd_long(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, params(&[147.0, 5e5])),
+    );
+    assert_eq!(
+        acks(&drain(&mut link)),
+        vec![(
+            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+            MavResult::MAV_RESULT_ACCEPTED
+        )]
+    );
+    // An id we do not send (HIGHRES_IMU): UNSUPPORTED.
+    gcs.send(
+        &mut link,
+        10.0,
+        cmd_long(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, params(&[105.0, 1e6])),
     );
     assert_eq!(
         acks(&drain(&mut link)),
@@ -1640,4 +1653,154 @@ fn force_disarm_message_interval_and_origin_are_answered() {
             MavResult::MAV_RESULT_UNSUPPORTED
         )]
     );
+}
+
+#[test]
+fn reposition_targets_follow_the_command_frame_and_are_bounded() {
+    let (mut link, mut gcs) = setup();
+    link.tick(&snap(0.0));
+    drain(&mut link);
+    let home = GeoPoint::DEFAULT_HOME;
+    let local = LocalFrame::new(home).unwrap();
+    let north = local.to_geodetic([0.0, 20.0, 0.0]);
+    // COMMAND_INT in GLOBAL_RELATIVE_ALT_INT (degE7, m above home), speed 3 m/s.
+    gcs.send(
+        &mut link,
+        0.0,
+        MavMessage::COMMAND_INT(COMMAND_INT_DATA {
+            param1: 3.0,
+            param2: 1.0,
+            param3: 0.0,
+            param4: f32::NAN,
+            x: crate::frames::deg_to_e7(north.lat_deg),
+            y: crate::frames::deg_to_e7(north.lon_deg),
+            z: 8.0,
+            command: MavCmd::MAV_CMD_DO_REPOSITION,
+            target_system: 1,
+            target_component: 1,
+            frame: MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            current: 0,
+            autocontinue: 0,
+        }),
+    );
+    match &take_all(&mut link)[..] {
+        [PendingAction {
+            action: Action::Reposition { target, speed_mps },
+            ..
+        }] => {
+            assert!((target[1] - 20.0).abs() < 0.05 && target[0].abs() < 0.05, "{target:?}");
+            assert!((target[2] - 8.0).abs() < 1e-3, "{target:?}");
+            assert_eq!(*speed_mps, Some(3.0));
+        }
+        other => panic!("{other:?}"),
+    }
+    // COMMAND_LONG: degrees and AMSL altitude (PX4's reading); NaN latitude keeps the point.
+    let amsl = (home.alt_m + 6.0) as f32;
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(
+            MavCmd::MAV_CMD_DO_REPOSITION,
+            [-1.0, 1.0, 0.0, f32::NAN, f32::NAN, f32::NAN, amsl],
+        ),
+    );
+    match &take_all(&mut link)[..] {
+        [PendingAction {
+            action: Action::Reposition { target, speed_mps },
+            ..
+        }] => {
+            assert!(target[0].abs() < 1e-6 && target[1].abs() < 1e-6, "{target:?}");
+            assert!((target[2] - 6.0).abs() < 0.01, "{target:?}");
+            assert_eq!(*speed_mps, None);
+        }
+        other => panic!("{other:?}"),
+    }
+    // An altitude of 10 m AMSL is below home (488 m): denied with the numbers.
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(
+            MavCmd::MAV_CMD_DO_REPOSITION,
+            [-1.0, 1.0, 0.0, f32::NAN, f32::NAN, f32::NAN, 10.0],
+        ),
+    );
+    assert!(take_all(&mut link).is_empty());
+    let msgs = drain(&mut link);
+    assert_eq!(
+        acks(&msgs),
+        vec![(MavCmd::MAV_CMD_DO_REPOSITION, MavResult::MAV_RESULT_DENIED)]
+    );
+    assert!(texts(&msgs)[0].contains("above home"), "{:?}", texts(&msgs));
+}
+
+#[test]
+fn health_bits_and_battery_follow_the_snapshot() {
+    use super::telemetry::{battery_status, sys_status, BatterySnapshot};
+    use MavSysStatusSensor as S;
+    let mut s = VehicleSnapshot {
+        battery: Some(BatterySnapshot {
+            voltage_v: 15.2,
+            current_a: 17.5,
+            remaining: 0.634,
+            consumed_ah: 1.83,
+            cells: 4,
+            warning: 0,
+        }),
+        ..Default::default()
+    };
+    let MavMessage::SYS_STATUS(st) = sys_status(&s, 0.0) else {
+        panic!()
+    };
+    // MAVSDK's health_all_ok: gyro, accel, mag present and healthy, GPS healthy, armable.
+    for bit in [
+        S::MAV_SYS_STATUS_SENSOR_3D_GYRO,
+        S::MAV_SYS_STATUS_SENSOR_3D_ACCEL,
+        S::MAV_SYS_STATUS_SENSOR_3D_MAG,
+        S::MAV_SYS_STATUS_SENSOR_GPS,
+        S::MAV_SYS_STATUS_SENSOR_BATTERY,
+        S::MAV_SYS_STATUS_PREARM_CHECK,
+    ] {
+        assert!(st.onboard_control_sensors_present.contains(bit), "{bit:?}");
+        assert!(st.onboard_control_sensors_health.contains(bit), "{bit:?}");
+    }
+    assert_eq!(
+        (st.voltage_battery, st.current_battery, st.battery_remaining),
+        (15_200, 1_750, 63)
+    );
+    let Some(MavMessage::BATTERY_STATUS(b)) = battery_status(&s) else {
+        panic!()
+    };
+    assert_eq!(b.voltages[..5], [3_800, 3_800, 3_800, 3_800, u16::MAX]);
+    assert_eq!((b.current_battery, b.current_consumed), (1_750, 1_830));
+    assert_eq!(b.battery_remaining, 63);
+    assert_eq!(b.charge_state, MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK);
+    // Not armable: PREARM_CHECK present but not healthy; a critical battery is unhealthy.
+    s.prearm_failure = Some("battery low");
+    s.battery.as_mut().unwrap().warning = 2;
+    let MavMessage::SYS_STATUS(st) = sys_status(&s, 0.0) else {
+        panic!()
+    };
+    assert!(!st
+        .onboard_control_sensors_health
+        .contains(S::MAV_SYS_STATUS_PREARM_CHECK));
+    assert!(!st
+        .onboard_control_sensors_health
+        .contains(S::MAV_SYS_STATUS_SENSOR_BATTERY));
+    let Some(MavMessage::BATTERY_STATUS(b)) = battery_status(&s) else {
+        panic!()
+    };
+    assert_eq!(
+        b.charge_state,
+        MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_CRITICAL
+    );
+    // Without a battery: unknown in SYS_STATUS, no BATTERY_STATUS.
+    s.battery = None;
+    let MavMessage::SYS_STATUS(st) = sys_status(&s, 0.0) else {
+        panic!()
+    };
+    assert_eq!(
+        (st.voltage_battery, st.current_battery, st.battery_remaining),
+        (u16::MAX, -1, -1)
+    );
+    assert!(battery_status(&s).is_none());
 }
