@@ -369,6 +369,9 @@ pub struct Simulation<'a> {
     /// The latest battery warning and how many there were.
     battery_warning: Option<BatteryWarning>,
     battery_warnings: u32,
+    /// The controller flies the failsafe's one-item mission: its progress is not the
+    /// scenario's mission's (neither counted in the outcome nor recorded).
+    failsafe_mission: bool,
 }
 
 impl<'a> Simulation<'a> {
@@ -489,6 +492,7 @@ impl<'a> Simulation<'a> {
             monitor: BatteryMonitor::new(&scenario.battery),
             battery_warning: None,
             battery_warnings: 0,
+            failsafe_mission: false,
         };
         s.update_and_observe();
         Ok(s)
@@ -756,6 +760,12 @@ impl<'a> Simulation<'a> {
         let tel = &self.telemetry;
         for event in cmd.events.iter() {
             let outcome = &mut result.outcome;
+            if self.failsafe_mission
+                && matches!(event, Event::WaypointReached(_) | Event::MissionComplete)
+            {
+                // The failsafe's return or landing is not the scenario's mission.
+                continue;
+            }
             match event {
                 Event::WaypointReached(i) => {
                     outcome.items_reached = outcome.items_reached.max(usize::from(i) + 1);
@@ -802,7 +812,9 @@ impl<'a> Simulation<'a> {
 
     /// The low-battery levels (see [`crate::commander`]): a new level is recorded as an event;
     /// a return or a landing is asked of the controller as a one-item mission (`rtl` or `land`
-    /// here) flown in autonomous mode, requested at this update.
+    /// here) flown in autonomous mode, requested at this update. From then on the controller's
+    /// reached items and mission completion belong to that mission, not the scenario's: they
+    /// are neither recorded nor counted in the outcome (its landing is).
     fn battery_failsafe(&mut self, t: f64) {
         let Some(b) = self.battery.as_ref() else {
             return;
@@ -831,7 +843,10 @@ impl<'a> Simulation<'a> {
         let mut text = w.text();
         if let Some(m) = mission {
             match self.controller.set_mission(&[m]) {
-                Ok(()) => self.mode_request = Some(FlightMode::Autonomous),
+                Ok(()) => {
+                    self.mode_request = Some(FlightMode::Autonomous);
+                    self.failsafe_mission = true;
+                }
                 Err(e) => text = format!("{text} refused by the controller: {e:?}"),
             }
         }
