@@ -8,7 +8,7 @@
 use mavlink::{
     dialects::common::{
         MavCmd, MavFrame, MavMessage, MavModeFlag, MavProtocolCapability, MavResult,
-        AUTOPILOT_VERSION_DATA,
+        AUTOPILOT_VERSION_DATA, AVAILABLE_MODES_DATA,
     },
     MessageData,
 };
@@ -31,7 +31,21 @@ impl Link {
             (Some(m), None) if sub.is_nan() => Px4Mode::from_main_sub(m, 0),
             _ => None,
         };
-        let cmd = MavCmd::MAV_CMD_DO_SET_MODE;
+        let unknown = format!(
+            "unknown mode (main {main}, sub {sub}); PX4 modes: MANUAL 1, ALTCTL 2, POSCTL 3, \
+             AUTO 4 with TAKEOFF 2, LOITER 3, MISSION 4, RTL 5, LAND 6"
+        );
+        self.request_px4_mode(from, MavCmd::MAV_CMD_DO_SET_MODE, mode, &unknown);
+    }
+
+    /// A request for `mode` (or a refusal with `unknown` when `None`), acknowledged as `cmd`.
+    pub(super) fn request_px4_mode(
+        &mut self,
+        from: (u8, u8),
+        cmd: MavCmd,
+        mode: Option<Px4Mode>,
+        unknown: &str,
+    ) {
         let ack = |mode: Option<FlightMode>, what: &str| {
             Some(AckKind::Command {
                 cmd,
@@ -66,15 +80,7 @@ impl Link {
                 self.push_action(Action::ReturnToLaunch, ack(None, "mode AUTO.RTL"))
             }
             Some(Px4Mode::AutoLand) => self.push_action(Action::Land, ack(None, "mode AUTO.LAND")),
-            None => self.deny_now(
-                cmd,
-                from,
-                "set mode",
-                &format!(
-                    "unknown mode (main {main}, sub {sub}); PX4 modes: MANUAL 1, ALTCTL 2, \
-                     POSCTL 3, AUTO 4 with TAKEOFF 2, LOITER 3, MISSION 4, RTL 5, LAND 6"
-                ),
-            ),
+            None => self.deny_now(cmd, from, "set mode", unknown),
         }
     }
 
@@ -168,6 +174,32 @@ impl Link {
             }
             MavCmd::MAV_CMD_MISSION_START => {
                 self.push_action(Action::MissionStart, Some(command("mission start")))
+            }
+            MavCmd::MAV_CMD_DO_SET_STANDARD_MODE => {
+                let byte = (p[0].fract() == 0.0 && (0.0..=255.0).contains(&p[0])).then_some(p[0]);
+                let mode = byte.and_then(|b| Px4Mode::from_standard_mode(b as u8));
+                let unknown = format!(
+                    "standard mode {} is not flown here; standard modes: POSITION_HOLD 1, \
+                     ALTITUDE_HOLD 4, SAFE_RECOVERY 5, MISSION 6, LAND 7, TAKEOFF 8",
+                    p[0]
+                );
+                self.request_px4_mode(from, cmd, mode, &unknown);
+            }
+            MavCmd::MAV_CMD_REQUEST_MESSAGE if p[0] == AVAILABLE_MODES_DATA::ID as f64 => {
+                // param2: 0 every mode, else the 1-based index of one.
+                let n = Px4Mode::ALL.len();
+                let index = p[1];
+                if index == 0.0 || index.is_nan() {
+                    self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
+                    for i in 0..n {
+                        self.push(telemetry::available_mode(i));
+                    }
+                } else if index.fract() == 0.0 && (1.0..=n as f64).contains(&index) {
+                    self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
+                    self.push(telemetry::available_mode(index as usize - 1));
+                } else {
+                    self.ack(cmd, MavResult::MAV_RESULT_DENIED, from);
+                }
             }
             MavCmd::MAV_CMD_REQUEST_MESSAGE => match self.message_now(p[0]) {
                 Some(msg) => {

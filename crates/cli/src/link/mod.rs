@@ -121,6 +121,8 @@ pub struct Link {
     gcs_heartbeat_s: Option<f64>,
     sticks: Sticks,
     sticks_time_s: Option<f64>,
+    /// The custom_mode last reported in CURRENT_MODE (sent again on every change).
+    reported_mode: Option<u32>,
 }
 
 fn ok_result(r: &ActionResult) -> MavResult {
@@ -164,6 +166,7 @@ impl Link {
             gcs_heartbeat_s: None,
             sticks: Sticks::default(),
             sticks_time_s: None,
+            reported_mode: None,
         })
     }
 
@@ -722,6 +725,14 @@ impl Link {
                 self.missions.stored().len() as u16,
             ));
         }
+        let mode = px4_mode::Px4Mode::reported(snapshot.mode, snapshot.task).custom_mode();
+        if self.reported_mode != Some(mode) {
+            // (The first tick's is the stream's own.)
+            if self.reported_mode.is_some() {
+                self.push(telemetry::current_mode(snapshot));
+            }
+            self.reported_mode = Some(mode);
+        }
         let now_us = crate::ulog::micros(now);
         let mut due = [false; telemetry::Stream::ALL.len()];
         self.sched.due(now_us, |s| {
@@ -768,6 +779,7 @@ impl Link {
                 telemetry::mission_current(snapshot, self.missions.stored().len() as u16)
             }
             telemetry::Stream::BatteryStatus => return telemetry::battery_status(snapshot),
+            telemetry::Stream::CurrentMode => telemetry::current_mode(snapshot),
         })
     }
 

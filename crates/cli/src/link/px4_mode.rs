@@ -15,6 +15,11 @@
 //! | AUTO.LAND     | 4    | 6   | autonomous, a one-item land mission                 |
 //!
 //! AUTO.READY (4/1) is accepted as AUTO.LOITER, as PX4 does.
+//!
+//! The MAVLink standard modes (AVAILABLE_MODES, CURRENT_MODE, DO_SET_STANDARD_MODE) name them
+//! as PX4 does: POSCTL is POSITION_HOLD, ALTCTL ALTITUDE_HOLD, AUTO.MISSION MISSION, AUTO.RTL
+//! SAFE_RECOVERY, AUTO.LAND LAND, AUTO.TAKEOFF TAKEOFF; MANUAL and AUTO.LOITER are
+//! non-standard.
 
 use supertwist_control::FlightMode;
 
@@ -128,6 +133,39 @@ impl Px4Mode {
         }
     }
 
+    /// MAV_STANDARD_MODE number (0 NON_STANDARD, 1 POSITION_HOLD, 4 ALTITUDE_HOLD,
+    /// 5 SAFE_RECOVERY, 6 MISSION, 7 LAND, 8 TAKEOFF).
+    pub const fn standard_mode(self) -> u8 {
+        match self {
+            Px4Mode::Manual | Px4Mode::AutoLoiter => 0,
+            Px4Mode::Posctl => 1,
+            Px4Mode::Altctl => 4,
+            Px4Mode::AutoRtl => 5,
+            Px4Mode::AutoMission => 6,
+            Px4Mode::AutoLand => 7,
+            Px4Mode::AutoTakeoff => 8,
+        }
+    }
+
+    /// The mode of a MAV_STANDARD_MODE number; `None` for NON_STANDARD and the standard modes
+    /// this vehicle has not (ORBIT, CRUISE).
+    pub const fn from_standard_mode(standard: u8) -> Option<Self> {
+        match standard {
+            1 => Some(Px4Mode::Posctl),
+            4 => Some(Px4Mode::Altctl),
+            5 => Some(Px4Mode::AutoRtl),
+            6 => Some(Px4Mode::AutoMission),
+            7 => Some(Px4Mode::AutoLand),
+            8 => Some(Px4Mode::AutoTakeoff),
+            _ => None,
+        }
+    }
+
+    /// An automatic mode (MAV_MODE_PROPERTY_AUTO_MODE: no pilot input is needed).
+    pub const fn is_auto(self) -> bool {
+        matches!(self.main_sub().0, MAIN_AUTO)
+    }
+
     /// The controller mode that flies it.
     pub const fn flight_mode(self) -> FlightMode {
         match self {
@@ -193,6 +231,12 @@ mod tests {
             Px4Mode::reported(GpsFixed, Some(Px4Mode::AutoLoiter)),
             Px4Mode::AutoLoiter
         );
+        for m in Px4Mode::ALL {
+            if m.standard_mode() != 0 {
+                assert_eq!(Px4Mode::from_standard_mode(m.standard_mode()), Some(m));
+            }
+        }
+        assert_eq!(Px4Mode::from_standard_mode(2), None, "no ORBIT");
         // A reposition or a finished take-off holds in autonomous mode: LOITER.
         assert_eq!(
             Px4Mode::reported(Autonomous, Some(Px4Mode::AutoLoiter)),

@@ -7,7 +7,7 @@ use mavlink::dialects::common::{
     MavBatteryMode, MavBatteryType, BATTERY_STATUS_DATA, MavLandedState, MavMessage, MavModeFlag, MavState,
     MavSysStatusSensor, MavSysStatusSensorExtended, MavType, MavVtolState, MissionState,
     ATTITUDE_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA,
-    HEARTBEAT_DATA, HOME_POSITION_DATA, LOCAL_POSITION_NED_DATA, MISSION_CURRENT_DATA,
+    CURRENT_MODE_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, LOCAL_POSITION_NED_DATA, MISSION_CURRENT_DATA,
     SYS_STATUS_DATA, VFR_HUD_DATA,
 };
 use supertwist_control::FlightMode;
@@ -132,6 +132,8 @@ pub struct StreamRates {
     pub mission_current_hz: f64,
     /// BATTERY_STATUS (only with a simulated battery).
     pub battery_status_hz: f64,
+    /// CURRENT_MODE (standard modes protocol; also sent on every change of mode).
+    pub current_mode_hz: f64,
 }
 
 impl Default for StreamRates {
@@ -147,6 +149,7 @@ impl Default for StreamRates {
             extended_sys_state_hz: 1.0,
             mission_current_hz: 1.0,
             battery_status_hz: 1.0,
+            current_mode_hz: 1.0,
         }
     }
 }
@@ -164,10 +167,11 @@ pub(crate) enum Stream {
     ExtendedSysState,
     MissionCurrent,
     BatteryStatus,
+    CurrentMode,
 }
 
 impl Stream {
-    pub(crate) const ALL: [Stream; 10] = [
+    pub(crate) const ALL: [Stream; 11] = [
         Stream::Heartbeat,
         Stream::SysStatus,
         Stream::Attitude,
@@ -178,6 +182,7 @@ impl Stream {
         Stream::ExtendedSysState,
         Stream::MissionCurrent,
         Stream::BatteryStatus,
+        Stream::CurrentMode,
     ];
 
     /// The MAVLink message id the stream sends.
@@ -194,6 +199,7 @@ impl Stream {
             Stream::ExtendedSysState => EXTENDED_SYS_STATE_DATA::ID,
             Stream::MissionCurrent => MISSION_CURRENT_DATA::ID,
             Stream::BatteryStatus => BATTERY_STATUS_DATA::ID,
+            Stream::CurrentMode => CURRENT_MODE_DATA::ID,
         }
     }
 
@@ -210,6 +216,7 @@ impl Stream {
             Stream::ExtendedSysState => r.extended_sys_state_hz,
             Stream::MissionCurrent => r.mission_current_hz,
             Stream::BatteryStatus => r.battery_status_hz,
+            Stream::CurrentMode => r.current_mode_hz,
         }
     }
 }
@@ -457,6 +464,51 @@ pub fn battery_status(s: &VehicleSnapshot) -> Option<MavMessage> {
         mode: MavBatteryMode::MAV_BATTERY_MODE_UNKNOWN,
         fault_bitmask: MavBatteryFault::empty(),
     }))
+}
+
+/// The MAV_STANDARD_MODE of a mode ([`Px4Mode::standard_mode`]).
+fn standard_mode(m: Px4Mode) -> mavlink::dialects::common::MavStandardMode {
+    use mavlink::dialects::common::MavStandardMode as S;
+    match m.standard_mode() {
+        1 => S::MAV_STANDARD_MODE_POSITION_HOLD,
+        4 => S::MAV_STANDARD_MODE_ALTITUDE_HOLD,
+        5 => S::MAV_STANDARD_MODE_SAFE_RECOVERY,
+        6 => S::MAV_STANDARD_MODE_MISSION,
+        7 => S::MAV_STANDARD_MODE_LAND,
+        8 => S::MAV_STANDARD_MODE_TAKEOFF,
+        _ => S::MAV_STANDARD_MODE_NON_STANDARD,
+    }
+}
+
+/// CURRENT_MODE (standard modes protocol): the reported mode's custom_mode and standard mode,
+/// and the mode the user asked for (differs while degraded).
+pub fn current_mode(s: &VehicleSnapshot) -> MavMessage {
+    let mode = Px4Mode::reported(s.mode, s.task);
+    let intended = Px4Mode::reported(s.intended_mode, s.task);
+    MavMessage::CURRENT_MODE(CURRENT_MODE_DATA {
+        custom_mode: mode.custom_mode(),
+        intended_custom_mode: intended.custom_mode(),
+        standard_mode: standard_mode(mode),
+    })
+}
+
+/// AVAILABLE_MODES of mode `index` (0-based) of [`Px4Mode::ALL`]: its 1-based index, the
+/// count, its custom_mode, standard mode, PX4 name, and AUTO_MODE for the AUTO modes.
+pub fn available_mode(index: usize) -> MavMessage {
+    use mavlink::dialects::common::{MavModeProperty, AVAILABLE_MODES_DATA};
+    let m = Px4Mode::ALL[index.min(Px4Mode::ALL.len() - 1)];
+    MavMessage::AVAILABLE_MODES(AVAILABLE_MODES_DATA {
+        custom_mode: m.custom_mode(),
+        properties: if m.is_auto() {
+            MavModeProperty::MAV_MODE_PROPERTY_AUTO_MODE
+        } else {
+            MavModeProperty::empty()
+        },
+        number_modes: Px4Mode::ALL.len() as u8,
+        mode_index: index as u8 + 1,
+        standard_mode: standard_mode(m),
+        mode_name: m.name().into(),
+    })
 }
 
 /// ATTITUDE: NED/FRD Euler angles (rad) and FRD body rates (rad/s).
@@ -753,7 +805,7 @@ mod tests {
     #[test]
     fn scheduler_meets_rates_without_drift() {
         let mut sch = Scheduler::new(&StreamRates::default());
-        let mut counts = [0usize; 10];
+        let mut counts = [0usize; Stream::ALL.len()];
         // 10 s of ticks at 100 Hz.
         for k in 0..1000u64 {
             sch.due(k * 10_000, |s| {

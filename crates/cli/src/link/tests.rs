@@ -1804,3 +1804,85 @@ fn health_bits_and_battery_follow_the_snapshot() {
     );
     assert!(battery_status(&s).is_none());
 }
+
+#[test]
+fn standard_modes_are_listed_reported_and_set() {
+    let (mut link, mut gcs) = setup();
+    link.tick(&snap(0.0));
+    let first = drain(&mut link);
+    let cm = all_of!(first, CURRENT_MODE);
+    assert_eq!(cm.len(), 1, "CURRENT_MODE at the first tick");
+    assert_eq!(cm[0].custom_mode, Px4Mode::Manual.custom_mode());
+    // Every mode, 1-based, with its PX4 name and standard mode.
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(MavCmd::MAV_CMD_REQUEST_MESSAGE, params(&[435.0, 0.0])),
+    );
+    let msgs = drain(&mut link);
+    let modes = all_of!(msgs, AVAILABLE_MODES);
+    assert_eq!(modes.len(), Px4Mode::ALL.len());
+    for (i, m) in modes.iter().enumerate() {
+        assert_eq!((m.mode_index as usize, m.number_modes as usize), (i + 1, 8));
+        assert_eq!(Px4Mode::from_custom_mode(m.custom_mode), Some(Px4Mode::ALL[i]));
+    }
+    let posctl = modes.iter().find(|m| m.mode_name.to_str().unwrap() == "POSCTL").unwrap();
+    assert_eq!(
+        posctl.standard_mode,
+        MavStandardMode::MAV_STANDARD_MODE_POSITION_HOLD
+    );
+    // One by index; a bad index is denied.
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(MavCmd::MAV_CMD_REQUEST_MESSAGE, params(&[435.0, 6.0])),
+    );
+    let one = all_of!(drain(&mut link), AVAILABLE_MODES);
+    assert_eq!(one.len(), 1);
+    assert_eq!(one[0].custom_mode, Px4Mode::AutoMission.custom_mode());
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(MavCmd::MAV_CMD_REQUEST_MESSAGE, params(&[435.0, 9.0])),
+    );
+    assert_eq!(
+        acks(&drain(&mut link)),
+        vec![(MavCmd::MAV_CMD_REQUEST_MESSAGE, MavResult::MAV_RESULT_DENIED)]
+    );
+    // DO_SET_STANDARD_MODE POSITION_HOLD is a request for GPS fixed; ORBIT is refused.
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(MavCmd::MAV_CMD_DO_SET_STANDARD_MODE, params(&[1.0])),
+    );
+    assert_eq!(
+        take_all(&mut link)[0].action,
+        Action::SetMode(FlightMode::GpsFixed)
+    );
+    gcs.send(
+        &mut link,
+        0.0,
+        cmd_long(MavCmd::MAV_CMD_DO_SET_STANDARD_MODE, params(&[2.0])),
+    );
+    let msgs = drain(&mut link);
+    assert!(acks(&msgs).contains(&(
+        MavCmd::MAV_CMD_DO_SET_STANDARD_MODE,
+        MavResult::MAV_RESULT_DENIED
+    )));
+    // A change of mode is reported at once.
+    link.tick(&VehicleSnapshot {
+        time_s: 0.01,
+        mode: FlightMode::GpsFixed,
+        intended_mode: FlightMode::GpsFixed,
+        ..Default::default()
+    });
+    let cm = all_of!(drain(&mut link), CURRENT_MODE);
+    assert_eq!(cm.len(), 1);
+    assert_eq!(
+        (cm[0].custom_mode, cm[0].standard_mode),
+        (
+            Px4Mode::Posctl.custom_mode(),
+            MavStandardMode::MAV_STANDARD_MODE_POSITION_HOLD
+        )
+    );
+}
