@@ -27,10 +27,10 @@ def passed(name):
     sys.exit(0)
 
 
-def connect(timeout=30.0):
+def connect(timeout=30.0, dialect="common"):
     """Listens on a free UDP port, prints it, and waits for the vehicle's heartbeat."""
     m = mavutil.mavlink_connection(
-        "udpin:127.0.0.1:0", source_system=255, source_component=190, dialect="common"
+        "udpin:127.0.0.1:0", source_system=255, source_component=190, dialect=dialect
     )
     port = m.port.getsockname()[1]
     print(f"PORT {port}", flush=True)
