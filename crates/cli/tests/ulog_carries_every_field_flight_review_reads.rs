@@ -251,6 +251,34 @@ const FACTS: &[Fact] = &[
         Range(0.0, 1.0),
         "gyro_filter_analysis.get_flying_intervals (PID analysis windows)",
     ),
+    (
+        "battery_status",
+        &["voltage_v", "voltage_filtered_v"],
+        "float",
+        Range(12.0, 16.8),
+        "configured_plots: power (4S pack)",
+    ),
+    (
+        "battery_status",
+        &["current_a", "current_filtered_a"],
+        "float",
+        Range(0.0, 60.0),
+        "configured_plots: power",
+    ),
+    (
+        "battery_status",
+        &["discharged_mah"],
+        "float",
+        Range(0.0, 5000.0),
+        "configured_plots: power",
+    ),
+    (
+        "battery_status",
+        &["remaining"],
+        "float",
+        Range(0.0, 1.0),
+        "configured_plots: power",
+    ),
 ];
 
 /// Topics Flight Review reads that the run has no data for yet: they must be absent (not
@@ -263,7 +291,6 @@ const LEFT_OUT: &[(&str, &str)] = &[
     ("sensor_combined", "no IMU samples in the run"),
     ("vehicle_air_data", "no barometer samples"),
     ("vehicle_magnetometer", "no magnetometer samples"),
-    ("battery_status", "no battery model"),
     ("estimator_status", "no navigation filter"),
     (
         "vehicle_local_position_groundtruth",
@@ -562,6 +589,21 @@ fn default_flight_ulog_has_what_flight_review_reads() {
             ));
         }
     }
+    let mut battery_samples = 0;
+    for (row, i) in log.matched("battery_status", &rows) {
+        let b = |f: &str| log.series("battery_status", f)[i];
+        assert!(close(b("voltage_v"), row.battery_v, 1e-6), "V at {}", row.t);
+        assert!(close(b("current_a"), row.battery_a, 1e-6), "A at {}", row.t);
+        assert!(close(b("remaining"), row.battery_soc, 1e-6), "SoC at {}", row.t);
+        // Charge drawn, integrated from the rows' current, matches the state of charge (5 Ah).
+        assert!(
+            (b("discharged_mah") - 5000.0 * (1.0 - row.battery_soc)).abs() < 2.0,
+            "mAh at {}",
+            row.t
+        );
+        battery_samples += 1;
+    }
+    assert!(battery_samples >= 79, "{battery_samples} battery_status samples");
     let nominal = Scenario::forest_fire().controller_config().vehicle;
     let f_max = nominal.thrust_coeff * nominal.omega_max * nominal.omega_max;
     for (row, i) in log.matched("vehicle_thrust_setpoint", &rows) {

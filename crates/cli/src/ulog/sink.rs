@@ -411,6 +411,8 @@ impl<W: Write> UlogSink<W> {
                     .data(id, tsec)
                     .bytes(&[connected as u8])
                     .f32(row.battery_v)
+                    .f32(row.battery_v)
+                    .f32(row.battery_a)
                     .f32(row.battery_a)
                     .f32(row.battery_a)
                     .f32(discharged_mah)

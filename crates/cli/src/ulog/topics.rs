@@ -266,8 +266,8 @@ pub const TOPICS: [Topic; 15] = [
             ("bool", "ground_contact"),
         ],
     ),
-    // PX4 `msg/BatteryStatus.msg` (v1.14), the fields the simulated pack has; 1 Hz as
-    // PX4's default profile logs it.
+    // PX4 `msg/BatteryStatus.msg` (v1.14/v1.15, with the filtered voltage and current that
+    // Flight Review's power plot reads), the fields the simulated pack has; 1 Hz.
     topic(
         "battery_status",
         1_000_000,
@@ -275,7 +275,9 @@ pub const TOPICS: [Topic; 15] = [
             ("uint64_t", "timestamp"),
             ("bool", "connected"),
             ("float", "voltage_v"),
+            ("float", "voltage_filtered_v"),
             ("float", "current_a"),
+            ("float", "current_filtered_a"),
             ("float", "current_average_a"),
             ("float", "discharged_mah"),
             ("float", "remaining"),
