@@ -594,7 +594,11 @@ fn default_flight_ulog_has_what_flight_review_reads() {
         let b = |f: &str| log.series("battery_status", f)[i];
         assert!(close(b("voltage_v"), row.battery_v, 1e-6), "V at {}", row.t);
         assert!(close(b("current_a"), row.battery_a, 1e-6), "A at {}", row.t);
-        assert!(close(b("remaining"), row.battery_soc, 1e-6), "SoC at {}", row.t);
+        assert!(
+            close(b("remaining"), row.battery_soc, 1e-6),
+            "SoC at {}",
+            row.t
+        );
         // Charge drawn, integrated from the rows' current, matches the state of charge (5 Ah).
         assert!(
             (b("discharged_mah") - 5000.0 * (1.0 - row.battery_soc)).abs() < 2.0,
@@ -603,7 +607,10 @@ fn default_flight_ulog_has_what_flight_review_reads() {
         );
         battery_samples += 1;
     }
-    assert!(battery_samples >= 79, "{battery_samples} battery_status samples");
+    assert!(
+        battery_samples >= 79,
+        "{battery_samples} battery_status samples"
+    );
     let nominal = Scenario::forest_fire().controller_config().vehicle;
     let f_max = nominal.thrust_coeff * nominal.omega_max * nominal.omega_max;
     for (row, i) in log.matched("vehicle_thrust_setpoint", &rows) {

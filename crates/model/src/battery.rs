@@ -137,7 +137,11 @@ impl BatteryParams {
 /// Open-circuit voltage of one cell at `soc` ([`LIPO_CELL_OCV_V`], linear between points), V.
 pub fn cell_ocv(soc: f64) -> f64 {
     let n = LIPO_CELL_OCV_V.len() - 1;
-    let s = if soc.is_nan() { 0.0 } else { soc.clamp(0.0, 1.0) } * n as f64;
+    let s = if soc.is_nan() {
+        0.0
+    } else {
+        soc.clamp(0.0, 1.0)
+    } * n as f64;
     let i = (s.floor() as usize).min(n - 1);
     let f = s - i as f64;
     LIPO_CELL_OCV_V[i] + f * (LIPO_CELL_OCV_V[i + 1] - LIPO_CELL_OCV_V[i])

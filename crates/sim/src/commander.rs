@@ -175,7 +175,10 @@ mod tests {
         let mut m = monitor(LowBatteryAction::ReturnThenLand);
         assert_eq!(m.update(0.5, true), None);
         let w = m.update(0.15, true).unwrap();
-        assert_eq!((w.level, w.action), (BatteryLevel::Low, FailsafeAction::Warn));
+        assert_eq!(
+            (w.level, w.action),
+            (BatteryLevel::Low, FailsafeAction::Warn)
+        );
         assert_eq!(m.update(0.10, true), None, "reported once");
         let w = m.update(0.07, true).unwrap();
         assert_eq!(

@@ -49,8 +49,8 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use serde::Serialize;
 use supertwist_control::{
-    Command, Controller, Estimate, Event, Events, FlightMode, Inputs, ItemKind, MissionItem,
-    Real, Sticks, Telemetry, Vec3, YawSetting,
+    Command, Controller, Estimate, Event, Events, FlightMode, Inputs, ItemKind, MissionItem, Real,
+    Sticks, Telemetry, Vec3, YawSetting,
 };
 use supertwist_model::{Battery, Plant, State, Wind};
 
@@ -433,9 +433,10 @@ impl<'a> Simulation<'a> {
         )
         .map_err(|e| invalid(e.to_string()))?;
         let battery = if scenario.battery.enabled {
-            Some(Battery::new(scenario.battery.params()).map_err(|e| {
-                invalid(format!("battery.{}: {e}", e.field))
-            })?)
+            Some(
+                Battery::new(scenario.battery.params())
+                    .map_err(|e| invalid(format!("battery.{}: {e}", e.field)))?,
+            )
         } else {
             None
         };
@@ -834,10 +835,9 @@ impl<'a> Simulation<'a> {
         };
         let mission = match w.action {
             FailsafeAction::Warn => None,
-            FailsafeAction::Return => Some(item(
-                ItemKind::ReturnToLaunch,
-                Vector3::new(0.0, 0.0, p.z),
-            )),
+            FailsafeAction::Return => {
+                Some(item(ItemKind::ReturnToLaunch, Vector3::new(0.0, 0.0, p.z)))
+            }
             FailsafeAction::Land => Some(item(ItemKind::Land, Vector3::new(p.x, p.y, 0.0))),
         };
         let mut text = w.text();

@@ -36,15 +36,28 @@ fn the_default_battery_drains_and_does_not_change_the_flight() {
     let first = with.first().unwrap();
     let last = with.last().unwrap();
     assert_eq!(first.battery_soc, 1.0);
-    assert!(with.windows(2).all(|w| w[1].battery_soc <= w[0].battery_soc));
+    assert!(with
+        .windows(2)
+        .all(|w| w[1].battery_soc <= w[0].battery_soc));
     // 80 s, mostly at hover (≈ 17–18 A from a 5 Ah pack): 6–10 % drawn.
     let drawn = first.battery_soc - last.battery_soc;
     println!("drawn {:.2} % over the flight", 100.0 * drawn);
     assert!((0.04..0.12).contains(&drawn), "{drawn}");
     let hover = with.iter().find(|r| (r.t - 40.0).abs() < 1e-9).unwrap();
-    println!("at 40 s: {:.2} V, {:.1} A", hover.battery_v, hover.battery_a);
-    assert!((14.0..16.8).contains(&hover.battery_v), "{}", hover.battery_v);
-    assert!((12.0..25.0).contains(&hover.battery_a), "{}", hover.battery_a);
+    println!(
+        "at 40 s: {:.2} V, {:.1} A",
+        hover.battery_v, hover.battery_a
+    );
+    assert!(
+        (14.0..16.8).contains(&hover.battery_v),
+        "{}",
+        hover.battery_v
+    );
+    assert!(
+        (12.0..25.0).contains(&hover.battery_a),
+        "{}",
+        hover.battery_a
+    );
 }
 
 #[test]
@@ -58,10 +71,7 @@ fn a_sagging_empty_pack_lowers_the_rotors_top_speed() {
     let mut sink = MemorySink::with_capacity(s.steps() as usize + 1);
     run(&s, &mut sink, RunOptions::default());
     let sag = sink.rows;
-    let top = sag
-        .iter()
-        .flat_map(|r| r.w)
-        .fold(0.0f64, f64::max);
+    let top = sag.iter().flat_map(|r| r.w).fold(0.0f64, f64::max);
     // An empty 4S pack under load is below 13.1 V of 16.8 V: ω_max ≈ 0.78 · 880 rad/s.
     println!("fastest rotor with a sagging empty pack: {top:.1} rad/s");
     assert!(top < 0.78 * s.vehicle.omega_max, "{top}");
@@ -93,23 +103,26 @@ fn the_critical_level_returns_to_launch_mid_mission() {
         .find(|(_, t)| t.starts_with("battery low"))
         .expect("a low-battery warning");
     assert_eq!(low.0, 0.0, "warned on the ground at start");
-    assert_eq!(low.1, "battery low (13 % left)", "on the ground: a warning only");
+    assert_eq!(
+        low.1, "battery low (13 % left)",
+        "on the ground: a warning only"
+    );
     let critical = texts
         .iter()
         .find(|(_, t)| t.starts_with("battery critical"))
         .expect("a critical-battery warning");
-    assert!(critical.1.ends_with("returning to launch"), "{}", critical.1);
+    assert!(
+        critical.1.ends_with("returning to launch"),
+        "{}",
+        critical.1
+    );
     assert!((6.0..30.0).contains(&critical.0), "at {} s", critical.0);
     assert!(r.outcome.landed, "{:?}", r.outcome);
     assert!(!r.outcome.mission_complete, "the mission was cut short");
     assert!(r.outcome.items_reached < r.outcome.items_total);
     let mut sink = MemorySink::with_capacity(s.steps() as usize + 1);
     run(&s, &mut sink, RunOptions::default());
-    let at_warning = sink
-        .rows
-        .iter()
-        .find(|row| row.t >= critical.0)
-        .unwrap();
+    let at_warning = sink.rows.iter().find(|row| row.t >= critical.0).unwrap();
     assert!(
         at_warning.pos[0].hypot(at_warning.pos[1]) > 3.0,
         "the warning came away from home: {:?}",
@@ -117,6 +130,9 @@ fn the_critical_level_returns_to_launch_mid_mission() {
     );
     let end = sink.rows.last().unwrap();
     let d = end.pos[0].hypot(end.pos[1]);
-    println!("landed {d:.2} m from home, {:.1} % left", 100.0 * end.battery_soc);
+    println!(
+        "landed {d:.2} m from home, {:.1} % left",
+        100.0 * end.battery_soc
+    );
     assert!(d < 1.0 && end.on_ground && !end.armed, "{:?}", end.pos);
 }

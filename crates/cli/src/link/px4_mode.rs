@@ -185,8 +185,8 @@ impl Px4Mode {
     /// (the hold at the end of a take-off, a DO_REPOSITION), so it names autonomous too.
     pub const fn reported(mode: FlightMode, task: Option<Px4Mode>) -> Self {
         if let Some(t) = task {
-            let loiter_in_auto = matches!(t, Px4Mode::AutoLoiter)
-                && mode as u8 == FlightMode::Autonomous as u8;
+            let loiter_in_auto =
+                matches!(t, Px4Mode::AutoLoiter) && mode as u8 == FlightMode::Autonomous as u8;
             if t.flight_mode() as u8 == mode as u8 || loiter_in_auto {
                 return t;
             }

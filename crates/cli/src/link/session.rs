@@ -58,9 +58,9 @@ use supertwist_sim::{
 use super::{
     px4_mode::Px4Mode,
     telemetry::BatterySnapshot,
-    Severity,
     transport::{TransportStats, UdpTransport},
-    Action, ActionResult, ItemNumbers, Link, LinkConfig, LinkStats, PendingAction, VehicleSnapshot,
+    Action, ActionResult, ItemNumbers, Link, LinkConfig, LinkStats, PendingAction, Severity,
+    VehicleSnapshot,
 };
 
 /// Simulated time between two link ticks, s. Documented choice: 10 ms (100 Hz), four times the

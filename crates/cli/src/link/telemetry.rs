@@ -4,11 +4,11 @@
 
 use mavlink::dialects::common::{
     GpsFixType, MavAutopilot, MavBatteryChargeState, MavBatteryFault, MavBatteryFunction,
-    MavBatteryMode, MavBatteryType, BATTERY_STATUS_DATA, MavLandedState, MavMessage, MavModeFlag, MavState,
+    MavBatteryMode, MavBatteryType, MavLandedState, MavMessage, MavModeFlag, MavState,
     MavSysStatusSensor, MavSysStatusSensorExtended, MavType, MavVtolState, MissionState,
-    ATTITUDE_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA,
-    CURRENT_MODE_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, LOCAL_POSITION_NED_DATA, MISSION_CURRENT_DATA,
-    SYS_STATUS_DATA, VFR_HUD_DATA,
+    ATTITUDE_DATA, BATTERY_STATUS_DATA, CURRENT_MODE_DATA, EXTENDED_SYS_STATE_DATA,
+    GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA,
+    LOCAL_POSITION_NED_DATA, MISSION_CURRENT_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
 };
 use supertwist_control::FlightMode;
 
@@ -439,7 +439,10 @@ pub fn battery_status(s: &VehicleSnapshot) -> Option<MavMessage> {
     for v in voltages.iter_mut().take(cells.min(10)) {
         *v = cell_mv;
     }
-    for v in voltages_ext.iter_mut().take(cells.saturating_sub(10).min(4)) {
+    for v in voltages_ext
+        .iter_mut()
+        .take(cells.saturating_sub(10).min(4))
+    {
         *v = cell_mv;
     }
     let charge_state = match b.warning {

@@ -1688,7 +1688,10 @@ fn reposition_targets_follow_the_command_frame_and_are_bounded() {
             action: Action::Reposition { target, speed_mps },
             ..
         }] => {
-            assert!((target[1] - 20.0).abs() < 0.05 && target[0].abs() < 0.05, "{target:?}");
+            assert!(
+                (target[1] - 20.0).abs() < 0.05 && target[0].abs() < 0.05,
+                "{target:?}"
+            );
             assert!((target[2] - 8.0).abs() < 1e-3, "{target:?}");
             assert_eq!(*speed_mps, Some(3.0));
         }
@@ -1709,7 +1712,10 @@ fn reposition_targets_follow_the_command_frame_and_are_bounded() {
             action: Action::Reposition { target, speed_mps },
             ..
         }] => {
-            assert!(target[0].abs() < 1e-6 && target[1].abs() < 1e-6, "{target:?}");
+            assert!(
+                target[0].abs() < 1e-6 && target[1].abs() < 1e-6,
+                "{target:?}"
+            );
             assert!((target[2] - 6.0).abs() < 0.01, "{target:?}");
             assert_eq!(*speed_mps, None);
         }
@@ -1773,7 +1779,10 @@ fn health_bits_and_battery_follow_the_snapshot() {
     assert_eq!(b.voltages[..5], [3_800, 3_800, 3_800, 3_800, u16::MAX]);
     assert_eq!((b.current_battery, b.current_consumed), (1_750, 1_830));
     assert_eq!(b.battery_remaining, 63);
-    assert_eq!(b.charge_state, MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK);
+    assert_eq!(
+        b.charge_state,
+        MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK
+    );
     // Not armable: PREARM_CHECK present but not healthy; a critical battery is unhealthy.
     s.prearm_failure = Some("battery low");
     s.battery.as_mut().unwrap().warning = 2;
@@ -1824,9 +1833,15 @@ fn standard_modes_are_listed_reported_and_set() {
     assert_eq!(modes.len(), Px4Mode::ALL.len());
     for (i, m) in modes.iter().enumerate() {
         assert_eq!((m.mode_index as usize, m.number_modes as usize), (i + 1, 8));
-        assert_eq!(Px4Mode::from_custom_mode(m.custom_mode), Some(Px4Mode::ALL[i]));
+        assert_eq!(
+            Px4Mode::from_custom_mode(m.custom_mode),
+            Some(Px4Mode::ALL[i])
+        );
     }
-    let posctl = modes.iter().find(|m| m.mode_name.to_str().unwrap() == "POSCTL").unwrap();
+    let posctl = modes
+        .iter()
+        .find(|m| m.mode_name.to_str().unwrap() == "POSCTL")
+        .unwrap();
     assert_eq!(
         posctl.standard_mode,
         MavStandardMode::MAV_STANDARD_MODE_POSITION_HOLD
@@ -1847,7 +1862,10 @@ fn standard_modes_are_listed_reported_and_set() {
     );
     assert_eq!(
         acks(&drain(&mut link)),
-        vec![(MavCmd::MAV_CMD_REQUEST_MESSAGE, MavResult::MAV_RESULT_DENIED)]
+        vec![(
+            MavCmd::MAV_CMD_REQUEST_MESSAGE,
+            MavResult::MAV_RESULT_DENIED
+        )]
     );
     // DO_SET_STANDARD_MODE POSITION_HOLD is a request for GPS fixed; ORBIT is refused.
     gcs.send(

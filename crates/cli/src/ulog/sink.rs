@@ -418,7 +418,12 @@ impl<W: Write> UlogSink<W> {
                     .f32(discharged_mah)
                     .f32(row.battery_soc)
                     .f32(f64::NAN)
-                    .bytes(&[self.battery.cells, 0, 0, self.battery.warning(row.battery_soc)])
+                    .bytes(&[
+                        self.battery.cells,
+                        0,
+                        0,
+                        self.battery.warning(row.battery_soc),
+                    ])
                     .end()
             }
             _ => Ok(()),
@@ -473,10 +478,7 @@ impl BatteryLog {
 
     /// PX4's `battery_status.warning`: 0 none, 1 low, 2 critical, 3 emergency.
     fn warning(&self, remaining: f64) -> u8 {
-        self.thresholds
-            .iter()
-            .filter(|t| remaining <= **t)
-            .count() as u8
+        self.thresholds.iter().filter(|t| remaining <= **t).count() as u8
     }
 }
 

@@ -106,7 +106,11 @@ impl BatterySection {
         })?;
         let levels = [
             ("low_threshold", self.low_threshold, 1.0),
-            ("critical_threshold", self.critical_threshold, self.low_threshold),
+            (
+                "critical_threshold",
+                self.critical_threshold,
+                self.low_threshold,
+            ),
             (
                 "emergency_threshold",
                 self.emergency_threshold,
