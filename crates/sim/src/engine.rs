@@ -4,13 +4,17 @@
 //! With plant step dt, N = `sim.controller_every` and K = ⌈duration / dt⌉, for k = 0, 1, …, K
 //! (t = k dt):
 //! 1. if k is a multiple of N: the [`SensorModel`] turns the true state into the estimate; the
-//!    mode request due at k (the schedule, [`crate::schedule`]) and the sticks at t (the pilot
-//!    script, [`crate::pilot`]) are read; the controller updates with step N dt;
+//!    battery's levels are checked ([`crate::commander`]: a warning, or a return or landing
+//!    asked of the controller); the mode request due at k (the schedule, [`crate::schedule`])
+//!    and the sticks at t (the pilot script, [`crate::pilot`]) are read; the controller updates
+//!    with step N dt;
 //! 2. the row of step k (true state at t, the latest controller output, actual rotor forces and
 //!    speeds, the wind of the last step) goes to the metrics, and to the log sink if k is a
 //!    multiple of `log_every` or k = K;
-//! 3. unless k = K, the plant steps from t to t + dt with the held rotor commands; then the run
-//!    status is checked on the new state.
+//! 3. unless k = K, the plant steps from t to t + dt with the held rotor commands (with
+//!    `[battery] sag`, under the rotor-speed limit of the battery's voltage), the battery
+//!    ([`supertwist_model::battery`]) draws the power of the new rotor speeds over dt; then the
+//!    run status is checked on the new state.
 //!
 //! The controller is armed at t = 0, after its mission is loaded. A run is deterministic: the
 //! same scenario gives the same rows, bit for bit (the only clock read is for `wall_s`).
