@@ -1,4 +1,5 @@
-//! What PX4's commander does with the battery: the low-battery levels and their failsafe.
+//! What PX4's commander does beside the controllers: the low-battery levels and their
+//! failsafe ([`BatteryMonitor`]), and auto-disarm on the ground ([`AutoDisarm`]).
 //!
 //! The flight controller (`supertwist-control`) knows modes, missions and landing; like PX4's
 //! `commander`, which sits beside the controllers, this layer watches the battery and, at a
@@ -159,9 +160,127 @@ impl BatteryMonitor {
     }
 }
 
+/// Time on the ground after a touchdown before the vehicle disarms itself, s: PX4's
+/// `COM_DISARM_LAND` default (2 s).
+pub const DISARM_LAND_S: f64 = 2.0;
+
+/// Time armed on the ground without taking off before the vehicle disarms itself, s: PX4's
+/// `COM_DISARM_PRFLT` default (10 s).
+pub const DISARM_PREFLIGHT_S: f64 = 10.0;
+
+/// Why [`AutoDisarm`] disarms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DisarmReason {
+    /// [`DISARM_LAND_S`] on the ground after a touchdown.
+    Landed,
+    /// [`DISARM_PREFLIGHT_S`] armed on the ground without taking off.
+    NoTakeoff,
+}
+
+impl DisarmReason {
+    /// The one text of the disarm, for the run's events and a STATUSTEXT.
+    pub fn text(self) -> String {
+        match self {
+            DisarmReason::Landed => {
+                format!("landed: disarmed after {DISARM_LAND_S} s on the ground")
+            }
+            DisarmReason::NoTakeoff => {
+                format!("disarmed: no take-off within {DISARM_PREFLIGHT_S} s of arming")
+            }
+        }
+    }
+}
+
+/// Auto-disarm as PX4's commander does it (`COM_DISARM_LAND`, `COM_DISARM_PRFLT`), on the
+/// plant's ground contact: armed, it disarms [`DISARM_LAND_S`] after a touchdown, and
+/// [`DISARM_PREFLIGHT_S`] after arming if it has not left the ground.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AutoDisarm {
+    watch: Option<ArmWatch>,
+}
+
+/// While armed: when it was armed, whether it has left the ground since, and since when it is
+/// on the ground (`None` in the air).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ArmWatch {
+    armed_at_s: f64,
+    flew: bool,
+    ground_since_s: Option<f64>,
+}
+
+impl AutoDisarm {
+    /// One update at time `now_s` (s); returns the reason when the vehicle is to be disarmed
+    /// now (then the watch restarts at the next arming).
+    pub fn update(&mut self, armed: bool, on_ground: bool, now_s: f64) -> Option<DisarmReason> {
+        if !armed {
+            self.watch = None;
+            return None;
+        }
+        let w = self.watch.get_or_insert(ArmWatch {
+            armed_at_s: now_s,
+            flew: false,
+            ground_since_s: None,
+        });
+        if !on_ground {
+            w.flew = true;
+            w.ground_since_s = None;
+            return None;
+        }
+        let since = *w.ground_since_s.get_or_insert(now_s);
+        let reason = if w.flew && now_s - since >= DISARM_LAND_S - 1e-9 {
+            DisarmReason::Landed
+        } else if !w.flew && now_s - w.armed_at_s >= DISARM_PREFLIGHT_S - 1e-9 {
+            DisarmReason::NoTakeoff
+        } else {
+            return None;
+        };
+        self.watch = None;
+        Some(reason)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Runs `f(t) -> (armed, on_ground)` at 100 Hz for `s` seconds; the first disarm time.
+    fn first_disarm(
+        d: &mut AutoDisarm,
+        s: f64,
+        f: impl Fn(f64) -> (bool, bool),
+    ) -> Option<(f64, DisarmReason)> {
+        (0..(s * 100.0) as u32).find_map(|k| {
+            let t = k as f64 * 0.01;
+            let (armed, ground) = f(t);
+            d.update(armed, ground, t).map(|r| (t, r))
+        })
+    }
+
+    #[test]
+    fn disarms_ten_seconds_after_arming_on_the_ground() {
+        let mut d = AutoDisarm::default();
+        let (t, r) = first_disarm(&mut d, 30.0, |t| (t >= 1.0, true)).unwrap();
+        assert_eq!(r, DisarmReason::NoTakeoff);
+        assert!((t - 11.0).abs() < 1e-9, "{t}");
+    }
+
+    #[test]
+    fn disarms_two_seconds_after_touchdown_and_not_in_flight() {
+        let mut d = AutoDisarm::default();
+        // Armed at 0, airborne 2..20 s (far beyond the pre-flight timeout), down at 20 s.
+        let (t, r) = first_disarm(&mut d, 40.0, |t| (true, !(2.0..20.0).contains(&t))).unwrap();
+        assert_eq!(r, DisarmReason::Landed);
+        assert!((t - 22.0).abs() < 1e-9, "{t}");
+        // A touch and go (0.5 s on the ground) does not disarm.
+        let mut d = AutoDisarm::default();
+        let bounce = |t: f64| (true, t < 1.0 || (5.0..5.5).contains(&t));
+        assert_eq!(first_disarm(&mut d, 10.0, bounce), None);
+        // Disarming by hand resets the watch.
+        let mut d = AutoDisarm::default();
+        let manual = |t: f64| (!(5.0..6.0).contains(&t), true);
+        let (t, _) = first_disarm(&mut d, 30.0, manual).unwrap();
+        assert!((t - 16.0).abs() < 1e-9, "{t}");
+    }
 
     fn monitor(action: LowBatteryAction) -> BatteryMonitor {
         BatteryMonitor::new(&BatterySection {

@@ -50,7 +50,7 @@ use supertwist_control::{
     Events, FlightMode, ItemKind, MissionItem, ModeReason, Sticks, Vec3, YawSetting,
 };
 use supertwist_sim::{
-    commander::{BatteryLevel, FailsafeAction},
+    commander::{AutoDisarm, BatteryLevel, FailsafeAction},
     scenario::MAX_STEPS,
     LogRow, LogSink, RunResult, RunStatus, Scenario, Simulation,
 };
@@ -71,15 +71,6 @@ pub const TICK_S: f64 = 0.01;
 /// s. Documented choice: 1 s (PX4's COM_RC_LOSS_T is 0.5 s; a ground station's joystick is
 /// sent at 10–50 Hz over a link less steady than a radio).
 pub const RC_TIMEOUT_S: f64 = 1.0;
-
-/// Time on the ground after a landing before the vehicle disarms itself, s: PX4's
-/// `COM_DISARM_LAND` default (2 s). Counted from touchdown; a landing the controller detects
-/// itself (the land and return modes) disarms earlier, at its land detection.
-pub const DISARM_LAND_S: f64 = 2.0;
-
-/// Time armed on the ground without taking off before the vehicle disarms itself, s: PX4's
-/// `COM_DISARM_PRFLT` default (10 s).
-pub const DISARM_PREFLIGHT_S: f64 = 10.0;
 
 /// Default duration of a link session, s of simulated time: one hour. A scenario's own duration
 /// (80 s for the forest fire) is too short for flying from a ground station.
@@ -242,19 +233,12 @@ pub struct Vehicle {
     last_index: u16,
     /// The ground station's last mode request as a PX4 mode (reported in HEARTBEAT).
     task: Option<Px4Mode>,
-    /// While armed: when it was armed, whether it has left the ground since, and since when it
-    /// is on the ground (auto-disarm).
-    arm_watch: Option<ArmWatch>,
+    /// Auto-disarm on the ground (PX4's commander).
+    auto_disarm: AutoDisarm,
     /// Battery warnings already reported.
     battery_warnings_seen: u32,
-}
-
-/// What auto-disarm watches while the vehicle is armed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct ArmWatch {
-    armed_at_s: f64,
-    flew: bool,
-    ground_since_s: f64,
+    /// The failing pre-arm check last reported (a new one is sent as STATUSTEXT).
+    prearm_reported: Option<&'static str>,
 }
 
 /// Why the vehicle cannot be armed now (PX4's pre-arm checks), `None` when it can.
@@ -289,16 +273,29 @@ impl Vehicle {
             home: scenario.home(),
             last_index: 0,
             task: None,
-            arm_watch: None,
+            auto_disarm: AutoDisarm::default(),
             battery_warnings_seen: 0,
+            prearm_reported: None,
         }
     }
 
-    /// What PX4's commander does beside the controller, once per tick: reports new battery
-    /// warnings (STATUSTEXT) and follows the engine's low-battery return or landing (named
-    /// AUTO.RTL or AUTO.LAND), and disarms on the ground ([`DISARM_LAND_S`] after a touchdown,
-    /// [`DISARM_PREFLIGHT_S`] after arming without taking off).
+    /// What PX4's commander does beside the controller, once per tick: reports a newly failing
+    /// pre-arm check ("Preflight Fail: ..."), new battery warnings (STATUSTEXT) and follows the
+    /// engine's low-battery return or landing (named AUTO.RTL or AUTO.LAND), and disarms on the
+    /// ground ([`supertwist_sim::commander::DISARM_LAND_S`] after a touchdown,
+    /// [`supertwist_sim::commander::DISARM_PREFLIGHT_S`] after arming without
+    /// taking off).
     pub fn commander(&mut self, sim: &mut Simulation, link: &mut Link, now_s: f64) {
+        let prearm = prearm_failure(sim);
+        if prearm != self.prearm_reported {
+            self.prearm_reported = prearm;
+            if let (Some(why), false) = (prearm, sim.controller().is_armed()) {
+                link.statustext(
+                    Severity::MAV_SEVERITY_WARNING,
+                    &format!("Preflight Fail: {why}"),
+                );
+            }
+        }
         let (warning, count) = sim.battery_warning();
         if count != self.battery_warnings_seen {
             self.battery_warnings_seen = count;
@@ -320,31 +317,12 @@ impl Vehicle {
                 }
             }
         }
-        if !sim.controller().is_armed() {
-            self.arm_watch = None;
-            return;
-        }
+        let armed = sim.controller().is_armed();
         let on_ground = sim.plant().state().on_ground;
-        let w = self.arm_watch.get_or_insert(ArmWatch {
-            armed_at_s: now_s,
-            flew: !on_ground,
-            ground_since_s: now_s,
-        });
-        if !on_ground {
-            w.flew = true;
-            w.ground_since_s = now_s;
-            return;
+        if let Some(reason) = self.auto_disarm.update(armed, on_ground, now_s) {
+            sim.controller_mut().disarm();
+            link.statustext(Severity::MAV_SEVERITY_INFO, &reason.text());
         }
-        let text = if w.flew && now_s - w.ground_since_s >= DISARM_LAND_S - 1e-9 {
-            format!("landed: disarmed after {DISARM_LAND_S} s on the ground")
-        } else if !w.flew && now_s - w.armed_at_s >= DISARM_PREFLIGHT_S - 1e-9 {
-            format!("disarmed: no take-off within {DISARM_PREFLIGHT_S} s of arming")
-        } else {
-            return;
-        };
-        sim.controller_mut().disarm();
-        self.arm_watch = None;
-        link.statustext(Severity::MAV_SEVERITY_INFO, &text);
     }
 
     /// The mission the ground station uploaded (or the scenario's).
