@@ -851,6 +851,51 @@ mod tests {
     }
 
     #[test]
+    fn a_failed_pre_arm_check_refuses_arming_unless_forced_and_reposition_flies_and_holds() {
+        let s =
+            sim_of("[sim]\ninitial_position_m = [0.0, 0.0, 0.0]\n[battery]\ninitial_soc = 0.1\n");
+        let mut sim = Simulation::new(&s).unwrap();
+        sim.controller_mut().disarm();
+        let mut v = Vehicle::new(&sim);
+        assert_eq!(prearm_failure(&sim), Some("battery low"));
+        assert_eq!(v.snapshot(&sim).prearm_failure, Some("battery low"));
+        match v.apply(&mut sim, 0.0, Action::Arm { force: false }) {
+            Some(ActionResult::Denied(r)) => assert_eq!(r, "Preflight Fail: battery low"),
+            other => panic!("{other:?}"),
+        }
+        assert!(!sim.controller().is_armed());
+        // A reposition needs the vehicle armed.
+        let goto = Action::Reposition {
+            target: [6.0, 8.0, 4.0],
+            speed_mps: Some(2.0),
+        };
+        assert!(matches!(
+            v.apply(&mut sim, 0.0, goto.clone()),
+            Some(ActionResult::Denied(_))
+        ));
+        assert_eq!(v.apply(&mut sim, 0.0, Action::Arm { force: true }), None);
+        assert!(sim.controller().is_armed());
+        assert_eq!(v.apply(&mut sim, 0.0, goto), None);
+        for _ in 0..20_000 {
+            sim.step();
+        }
+        let p = sim.plant().state().position;
+        assert!(
+            ((p.x - 6.0).powi(2) + (p.y - 8.0).powi(2) + (p.z - 4.0).powi(2)).sqrt() < 0.3,
+            "holds at {p:?}"
+        );
+        let snap = v.snapshot(&sim);
+        assert_eq!(
+            Px4Mode::reported(snap.mode, snap.task),
+            Px4Mode::AutoLoiter,
+            "a reposition is reported as AUTO.LOITER"
+        );
+        let b = snap.battery.expect("a battery");
+        assert!(b.remaining < 0.1 && b.current_a > 5.0, "{b:?}");
+        assert_eq!(b.warning, 1, "low");
+    }
+
+    #[test]
     fn set_current_numbers_reached_items_as_the_ground_station_does() {
         let s = sim_of(
             "[sim]\ninitial_position_m = [0.0, 0.0, 2.0]\n\
