@@ -230,6 +230,32 @@ impl Link {
                     None => self.ack(cmd, MavResult::MAV_RESULT_UNSUPPORTED, from),
                 }
             }
+            MavCmd::MAV_CMD_GET_MESSAGE_INTERVAL => {
+                // MESSAGE_INTERVAL: the interval in µs, -1 for a stream switched off, 0 for a
+                // message this vehicle does not stream.
+                let id = p[0];
+                let interval_us = match telemetry::Stream::ALL
+                    .into_iter()
+                    .find(|s| s.message_id() as f64 == id)
+                {
+                    Some(s) => match self.sched.period_us(s) {
+                        0 => -1,
+                        us => us.min(i32::MAX as u64) as i32,
+                    },
+                    None => 0,
+                };
+                self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
+                self.push(MavMessage::MESSAGE_INTERVAL(
+                    mavlink::dialects::common::MESSAGE_INTERVAL_DATA {
+                        interval_us,
+                        message_id: if (0.0..=65535.0).contains(&id) {
+                            id as u16
+                        } else {
+                            0
+                        },
+                    },
+                ));
+            }
             MavCmd::MAV_CMD_GET_HOME_POSITION => {
                 self.ack(cmd, MavResult::MAV_RESULT_ACCEPTED, from);
                 self.push(telemetry::home_position(&self.last));

@@ -261,6 +261,14 @@ impl Scheduler {
         }
     }
 
+    /// The stream's period, µs (0: off).
+    pub(crate) fn period_us(&self, stream: Stream) -> u64 {
+        Stream::ALL
+            .iter()
+            .position(|s| *s == stream)
+            .map_or(0, |i| self.period_us[i])
+    }
+
     /// Calls `f` for each stream due at `now_us`, and schedules its next time. A stream that
     /// fell behind by more than one period (a paused simulation) restarts from now instead of
     /// sending a burst.

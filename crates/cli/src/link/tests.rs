@@ -1640,6 +1640,31 @@ fn force_disarm_message_interval_and_origin_are_answered() {
             MavResult::MAV_RESULT_ACCEPTED
         )]
     );
+    // GET_MESSAGE_INTERVAL reads it back (µs), -1 when off, 0 for a message not streamed.
+    for (id, expected) in [(147.0, 500_000), (30.0, 20_000), (105.0, 0)] {
+        gcs.send(
+            &mut link,
+            10.0,
+            cmd_long(MavCmd::MAV_CMD_GET_MESSAGE_INTERVAL, params(&[id])),
+        );
+        let mi = all_of!(drain(&mut link), MESSAGE_INTERVAL);
+        assert_eq!((mi[0].message_id as f32, mi[0].interval_us), (id, expected));
+    }
+    gcs.send(
+        &mut link,
+        10.0,
+        cmd_long(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, params(&[147.0, -1.0])),
+    );
+    drain(&mut link);
+    gcs.send(
+        &mut link,
+        10.0,
+        cmd_long(MavCmd::MAV_CMD_GET_MESSAGE_INTERVAL, params(&[147.0])),
+    );
+    assert_eq!(
+        all_of!(drain(&mut link), MESSAGE_INTERVAL)[0].interval_us,
+        -1
+    );
     // An id we do not send (HIGHRES_IMU): UNSUPPORTED.
     gcs.send(
         &mut link,
