@@ -16,6 +16,9 @@ fn mavsdk_sees_health_and_a_draining_battery_and_flies_goto_location() {
         &[],
         &["--speed", "5", "--duration", "900"],
     );
+    for l in &lines {
+        println!("{l}");
+    }
     assert!(
         lines.iter().any(|l| l.starts_with("arrived within ")),
         "no arrival reported: {lines:?}"
