@@ -4,13 +4,17 @@
 //! With plant step dt, N = `sim.controller_every` and K = ⌈duration / dt⌉, for k = 0, 1, …, K
 //! (t = k dt):
 //! 1. if k is a multiple of N: the [`SensorModel`] turns the true state into the estimate; the
-//!    mode request due at k (the schedule, [`crate::schedule`]) and the sticks at t (the pilot
-//!    script, [`crate::pilot`]) are read; the controller updates with step N dt;
+//!    battery's levels are checked ([`crate::commander`]: a warning, or a return or landing
+//!    asked of the controller); the mode request due at k (the schedule, [`crate::schedule`])
+//!    and the sticks at t (the pilot script, [`crate::pilot`]) are read; the controller updates
+//!    with step N dt;
 //! 2. the row of step k (true state at t, the latest controller output, actual rotor forces and
 //!    speeds, the wind of the last step) goes to the metrics, and to the log sink if k is a
 //!    multiple of `log_every` or k = K;
-//! 3. unless k = K, the plant steps from t to t + dt with the held rotor commands; then the run
-//!    status is checked on the new state.
+//! 3. unless k = K, the plant steps from t to t + dt with the held rotor commands (with
+//!    `[battery] sag`, under the rotor-speed limit of the battery's voltage), the battery
+//!    ([`supertwist_model::battery`]) draws the power of the new rotor speeds over dt; then the
+//!    run status is checked on the new state.
 //!
 //! The controller is armed at t = 0, after its mission is loaded. A run is deterministic: the
 //! same scenario gives the same rows, bit for bit (the only clock read is for `wall_s`).
@@ -49,9 +53,12 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use serde::Serialize;
 use supertwist_control::{
-    Command, Controller, Estimate, Event, Events, FlightMode, Inputs, Sticks, Telemetry,
+    Command, Controller, Estimate, Event, Events, FlightMode, Inputs, ItemKind, MissionItem, Real,
+    Sticks, Telemetry, Vec3, YawSetting,
 };
-use supertwist_model::{Plant, State, Wind};
+use supertwist_model::{Battery, Plant, State, Wind};
+
+use crate::commander::{BatteryMonitor, BatteryWarning, FailsafeAction};
 
 use crate::log::{EstimateRow, LogRow, LogSink, SensorSamples};
 use crate::metrics::{Metrics, MetricsAccumulator, SwitchRecord};
@@ -191,6 +198,7 @@ fn fill_row(
     tel: &Telemetry,
     wind: &Vector3<f64>,
     inputs: &RowInputs,
+    battery: Option<&Battery>,
 ) {
     let s = plant.state();
     row.t = t;
@@ -234,6 +242,10 @@ fn fill_row(
         altitude_valid: e.altitude_valid,
     };
     row.sensors = inputs.samples;
+    (row.battery_v, row.battery_a, row.battery_soc) = match battery {
+        Some(b) => (b.voltage_v(), b.current_a(), b.soc()),
+        None => (f64::NAN, f64::NAN, f64::NAN),
+    };
 }
 
 /// Runs `scenario` with the given sensor model (the estimator hook), streaming rows into `sink`.
@@ -394,6 +406,18 @@ pub struct Simulation<'a> {
     inputs: Option<Inputs>,
     /// End the run at the update that reports landed and disarmed.
     stop_when_landed: bool,
+    /// The battery pack (`[battery] enabled`), stepped after every plant step.
+    battery: Option<Battery>,
+    /// `[battery] sag`: the pack's voltage limits the rotors' top speed.
+    battery_sag: bool,
+    /// The low-battery levels and failsafe (PX4's commander).
+    monitor: BatteryMonitor,
+    /// The latest battery warning and how many there were.
+    battery_warning: Option<BatteryWarning>,
+    battery_warnings: u32,
+    /// The controller flies the failsafe's one-item mission: its progress is not the
+    /// scenario's mission's (neither counted in the outcome nor recorded).
+    failsafe_mission: bool,
 }
 
 impl<'a> Simulation<'a> {
@@ -454,6 +478,14 @@ impl<'a> Simulation<'a> {
             initial_state(scenario),
         )
         .map_err(|e| invalid(e.to_string()))?;
+        let battery = if scenario.battery.enabled {
+            Some(
+                Battery::new(scenario.battery.params())
+                    .map_err(|e| invalid(format!("battery.{}: {e}", e.field)))?,
+            )
+        } else {
+            None
+        };
         let mut controller =
             Controller::new(scenario.controller_config(), sim.initial_mode.flight_mode());
         controller
@@ -502,6 +534,12 @@ impl<'a> Simulation<'a> {
             wall,
             inputs: None,
             stop_when_landed: false,
+            battery,
+            battery_sag: scenario.battery.sag,
+            monitor: BatteryMonitor::new(&scenario.battery),
+            battery_warning: None,
+            battery_warnings: 0,
+            failsafe_mission: false,
         };
         s.update_and_observe();
         Ok(s)
@@ -677,7 +715,18 @@ impl<'a> Simulation<'a> {
         }
         let cmd = self.cmd.rotor_speed_cmd;
         let (mode, pos_ref) = (self.telemetry.mode, self.row.pos_ref);
+        if let (true, Some(b)) = (self.battery_sag, self.battery.as_ref()) {
+            self.plant
+                .set_rotor_speed_limit_fraction(b.voltage_fraction());
+        }
         let report = self.plant.step(&cmd, self.dt);
+        if let Some(b) = self.battery.as_mut() {
+            b.step(
+                &self.plant.state().rotor_speed,
+                self.scenario.vehicle.torque_coeff,
+                self.dt,
+            );
+        }
         self.wind = report.wind;
         self.k += 1;
         let t_s = self.time();
@@ -718,14 +767,16 @@ impl<'a> Simulation<'a> {
             &self.telemetry,
             &self.wind,
             &inputs,
+            self.battery.as_ref(),
         );
         self.metrics.observe(&self.row);
     }
 
     fn update_controller(&mut self, k: u64, t: f64) {
-        let result = &mut self.result;
         self.sensors
             .estimate(t, self.plant.state(), &mut self.estimate);
+        self.battery_failsafe(t);
+        let result = &mut self.result;
         let scheduled = self.schedule.poll(k);
         let request = match (self.mode_request.take(), scheduled) {
             (Some(m), Some((_, superseded))) => Some((m, superseded + 1)),
@@ -763,6 +814,12 @@ impl<'a> Simulation<'a> {
         let tel = &self.telemetry;
         for event in cmd.events.iter() {
             let outcome = &mut result.outcome;
+            if self.failsafe_mission
+                && matches!(event, Event::WaypointReached(_) | Event::MissionComplete)
+            {
+                // The failsafe's return or landing is not the scenario's mission.
+                continue;
+            }
             match event {
                 Event::WaypointReached(i) => {
                     outcome.items_reached = outcome.items_reached.max(usize::from(i) + 1);
@@ -805,6 +862,65 @@ impl<'a> Simulation<'a> {
             });
         }
         self.cmd = cmd;
+    }
+
+    /// The low-battery levels (see [`crate::commander`]): a new level is recorded as an event;
+    /// a return or a landing is asked of the controller as a one-item mission (`rtl` or `land`
+    /// here) flown in autonomous mode, requested at this update. From then on the controller's
+    /// reached items and mission completion belong to that mission, not the scenario's: they
+    /// are neither recorded nor counted in the outcome (its landing is).
+    fn battery_failsafe(&mut self, t: f64) {
+        let Some(b) = self.battery.as_ref() else {
+            return;
+        };
+        let in_flight = self.controller.is_armed() && !self.plant.state().on_ground;
+        let Some(w) = self.monitor.update(b.soc(), in_flight) else {
+            return;
+        };
+        let p = self.plant.state().position;
+        let item = |kind, target: Vector3<f64>| MissionItem {
+            kind,
+            target: Vec3::new(target.x as Real, target.y as Real, target.z as Real),
+            yaw: YawSetting::Hold,
+            acceptance_radius_m: None,
+            hold_s: 0.0,
+            speed_mps: None,
+        };
+        let mission = match w.action {
+            FailsafeAction::Warn => None,
+            FailsafeAction::Return => {
+                Some(item(ItemKind::ReturnToLaunch, Vector3::new(0.0, 0.0, p.z)))
+            }
+            FailsafeAction::Land => Some(item(ItemKind::Land, Vector3::new(p.x, p.y, 0.0))),
+        };
+        let mut text = w.text();
+        if let Some(m) = mission {
+            match self.controller.set_mission(&[m]) {
+                Ok(()) => {
+                    self.mode_request = Some(FlightMode::Autonomous);
+                    self.failsafe_mission = true;
+                }
+                Err(e) => text = format!("{text} refused by the controller: {e:?}"),
+            }
+        }
+        push(
+            &mut self.result.events,
+            EventRecord { t_s: t, text },
+            &mut self.result.records_dropped,
+        );
+        self.battery_warning = Some(w);
+        self.battery_warnings += 1;
+    }
+
+    /// The battery pack, if `[battery] enabled`.
+    pub fn battery(&self) -> Option<&Battery> {
+        self.battery.as_ref()
+    }
+
+    /// The latest low-battery warning (see [`crate::commander`]) and the number of warnings so
+    /// far (a driver compares it to see a new one).
+    pub fn battery_warning(&self) -> (Option<BatteryWarning>, u32) {
+        (self.battery_warning, self.battery_warnings)
     }
 
     /// The run's result: status (completed if it has not failed, also when called before the

@@ -16,6 +16,7 @@
 pub mod acceptance;
 pub mod campaign;
 pub mod chattering;
+pub mod commander;
 pub mod engine;
 pub mod frames;
 pub mod imu;

@@ -32,6 +32,9 @@
 //! | `stick_throttle` | 0..1 | throttle stick at the latest controller update |
 //! | `rc_valid` | 0/1 | the RC link was alive at the latest controller update |
 //! | `item` | — | index (from 0) of the active mission item; the next one is `item + 1` |
+//! | `battery_v` | V | battery terminal voltage under load (NaN: `[battery] enabled = false`) |
+//! | `battery_a` | A | battery current over the step that ended at `t` (NaN when disabled) |
+//! | `battery_soc` | 0..1 | battery state of charge, the remaining fraction (NaN when disabled) |
 //!
 //! Written only where they carry information ([`CsvLayout`]):
 //!
@@ -119,6 +122,12 @@ pub struct LogRow {
     /// The latest sample of each sensor model (`gps_*`, `baro_z`, `mag_*`, `gyro_*`,
     /// `accel_*`, written only with [`CsvLayout::sensors`]).
     pub sensors: SensorSamples,
+    /// Battery terminal voltage, V (`battery_v`; NaN without a battery).
+    pub battery_v: f64,
+    /// Battery current, A (`battery_a`; NaN without a battery).
+    pub battery_a: f64,
+    /// Battery state of charge, 0..1 (`battery_soc`; NaN without a battery).
+    pub battery_soc: f64,
 }
 
 /// The controller's estimate in a row: what the laws and the mode requirements saw.
@@ -227,7 +236,7 @@ pub struct CsvLayout {
 }
 
 /// Columns always written after the paper's: the controller's (see the module docs).
-pub const CONTROLLER_COLUMNS: &str = "known_x,known_y,known_z,known_roll,known_pitch,known_yaw,v_x,v_y,v_z,v_roll,v_pitch,v_yaw,rate_sp_roll,rate_sp_pitch,rate_sp_yaw,w_cmd1,w_cmd2,w_cmd3,w_cmd4,stick_roll,stick_pitch,stick_yaw,stick_throttle,rc_valid,item";
+pub const CONTROLLER_COLUMNS: &str = "known_x,known_y,known_z,known_roll,known_pitch,known_yaw,v_x,v_y,v_z,v_roll,v_pitch,v_yaw,rate_sp_roll,rate_sp_pitch,rate_sp_yaw,w_cmd1,w_cmd2,w_cmd3,w_cmd4,stick_roll,stick_pitch,stick_yaw,stick_throttle,rc_valid,item,battery_v,battery_a,battery_soc";
 /// The estimate's columns ([`CsvLayout::estimate`]).
 pub const ESTIMATE_COLUMNS: &str = "est_x,est_y,est_z,est_vx,est_vy,est_vz,est_roll,est_pitch,est_yaw,est_roll_rate,est_pitch_rate,est_yaw_rate,est_pos_valid,est_alt_valid";
 /// The sensor columns ([`CsvLayout::sensors`]).
@@ -304,7 +313,7 @@ impl LogRow {
     /// CSV header, in the column order of [`LogRow::write_csv`].
     /// The paper's columns come first (`t` .. `on_ground`), then [`CONTROLLER_COLUMNS`]; the
     /// optional groups of a [`CsvLayout`] follow these.
-    pub const CSV_HEADER: &'static str = "t,mode,x,y,z,vx,vy,vz,roll,pitch,yaw,roll_rate,pitch_rate,yaw_rate,x_ref,y_ref,z_ref,roll_ref,pitch_ref,yaw_ref,u1,u2,u3,u4,f1,f2,f3,f4,w1,w2,w3,w4,wind_x,wind_y,wind_z,sigma_x,sigma_y,sigma_z,sigma_roll,sigma_pitch,sigma_yaw,saturated,armed,on_ground,known_x,known_y,known_z,known_roll,known_pitch,known_yaw,v_x,v_y,v_z,v_roll,v_pitch,v_yaw,rate_sp_roll,rate_sp_pitch,rate_sp_yaw,w_cmd1,w_cmd2,w_cmd3,w_cmd4,stick_roll,stick_pitch,stick_yaw,stick_throttle,rc_valid,item";
+    pub const CSV_HEADER: &'static str = "t,mode,x,y,z,vx,vy,vz,roll,pitch,yaw,roll_rate,pitch_rate,yaw_rate,x_ref,y_ref,z_ref,roll_ref,pitch_ref,yaw_ref,u1,u2,u3,u4,f1,f2,f3,f4,w1,w2,w3,w4,wind_x,wind_y,wind_z,sigma_x,sigma_y,sigma_z,sigma_roll,sigma_pitch,sigma_yaw,saturated,armed,on_ground,known_x,known_y,known_z,known_roll,known_pitch,known_yaw,v_x,v_y,v_z,v_roll,v_pitch,v_yaw,rate_sp_roll,rate_sp_pitch,rate_sp_yaw,w_cmd1,w_cmd2,w_cmd3,w_cmd4,stick_roll,stick_pitch,stick_yaw,stick_throttle,rc_valid,item,battery_v,battery_a,battery_soc";
 }
 
 /// Where the engine streams log rows. Implementations must not allocate per row.
@@ -355,7 +364,7 @@ impl LogSink for MemorySink {
 }
 
 /// Number of columns of [`LogRow::CSV_HEADER`] (the default [`CsvLayout`]).
-pub const CSV_COLUMNS: usize = 69;
+pub const CSV_COLUMNS: usize = 72;
 
 impl LogRow {
     /// A row of zeros at t = 0 in manual mode (the engine's scratch row before the first fill).
@@ -387,6 +396,9 @@ impl LogRow {
         intended_mode: FlightMode::Manual,
         est: EstimateRow::ZERO,
         sensors: SensorSamples::NONE,
+        battery_v: 0.0,
+        battery_a: 0.0,
+        battery_soc: 0.0,
     };
 
     /// Euclidean distance between the true position and its reference, m.
@@ -493,6 +505,10 @@ impl LogRow {
         )?;
         put(Field::Text(flag(self.rc_valid)))?;
         nums(&mut put, &mut [f64::from(self.mission_index)].into_iter())?;
+        nums(
+            &mut put,
+            &mut [self.battery_v, self.battery_a, self.battery_soc].into_iter(),
+        )?;
         if layout.estimate {
             let e = &self.est;
             nums(
@@ -644,6 +660,10 @@ impl LogRow {
         }
         row.mission_index = item as u16;
         i += 2;
+        row.battery_v = num(i)?;
+        row.battery_a = num(i + 1)?;
+        row.battery_soc = num(i + 2)?;
+        i += 3;
         if layout.estimate {
             let e = &mut row.est;
             for arr in [&mut e.pos, &mut e.vel, &mut e.euler, &mut e.euler_rate] {
@@ -1053,7 +1073,10 @@ mod tests {
         let mut buf = Vec::new();
         LogRow::ZERO.write_csv(&mut buf).unwrap();
         let line = String::from_utf8(buf).unwrap();
-        let bad = format!("{},2.5\n", line.trim_end().rsplit_once(',').unwrap().0);
+        let at = LogRow::CSV_HEADER.split(',').position(|c| c == "item").unwrap();
+        let mut fields: Vec<&str> = line.trim_end().split(',').collect();
+        fields[at] = "2.5";
+        let bad = fields.join(",");
         let err = LogRow::parse_csv_line(&bad).unwrap_err();
         assert!(err.contains("column `item`"), "{err}");
     }

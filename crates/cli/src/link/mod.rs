@@ -121,6 +121,8 @@ pub struct Link {
     gcs_heartbeat_s: Option<f64>,
     sticks: Sticks,
     sticks_time_s: Option<f64>,
+    /// The custom_mode last reported in CURRENT_MODE (sent again on every change).
+    reported_mode: Option<u32>,
 }
 
 fn ok_result(r: &ActionResult) -> MavResult {
@@ -164,6 +166,7 @@ impl Link {
             gcs_heartbeat_s: None,
             sticks: Sticks::default(),
             sticks_time_s: None,
+            reported_mode: None,
         })
     }
 
@@ -722,8 +725,16 @@ impl Link {
                 self.missions.stored().len() as u16,
             ));
         }
+        let mode = px4_mode::Px4Mode::reported(snapshot.mode, snapshot.task).custom_mode();
+        if self.reported_mode != Some(mode) {
+            // (The first tick's is the stream's own.)
+            if self.reported_mode.is_some() {
+                self.push(telemetry::current_mode(snapshot));
+            }
+            self.reported_mode = Some(mode);
+        }
         let now_us = crate::ulog::micros(now);
-        let mut due = [false; 9];
+        let mut due = [false; telemetry::Stream::ALL.len()];
         self.sched.due(now_us, |s| {
             due[telemetry::Stream::ALL
                 .iter()
@@ -734,15 +745,19 @@ impl Link {
             if !due[i] {
                 continue;
             }
-            let msg = self.stream_message(*s);
-            self.push(msg);
+            if let Some(msg) = self.stream_message(*s) {
+                self.push(msg);
+            }
         }
     }
 
-    /// The message of one telemetry stream, now.
-    fn stream_message(&self, s: telemetry::Stream) -> MavMessage {
+    /// The message of one telemetry stream, now (`None`: nothing to send, e.g. no battery).
+    fn stream_message(&self, s: telemetry::Stream) -> Option<MavMessage> {
         let snapshot = &self.last;
-        match s {
+        if s == telemetry::Stream::BatteryStatus {
+            return telemetry::battery_status(snapshot);
+        }
+        Some(match s {
             telemetry::Stream::Heartbeat => telemetry::heartbeat(snapshot),
             telemetry::Stream::SysStatus => {
                 let rx = &self.stats.rx;
@@ -763,7 +778,9 @@ impl Link {
             telemetry::Stream::MissionCurrent => {
                 telemetry::mission_current(snapshot, self.missions.stored().len() as u16)
             }
-        }
+            telemetry::Stream::BatteryStatus => return telemetry::battery_status(snapshot),
+            telemetry::Stream::CurrentMode => telemetry::current_mode(snapshot),
+        })
     }
 
     fn resolve_pending(&mut self, s: &VehicleSnapshot) {

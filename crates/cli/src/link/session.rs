@@ -50,13 +50,17 @@ use supertwist_control::{
     Events, FlightMode, ItemKind, MissionItem, ModeReason, Sticks, Vec3, YawSetting,
 };
 use supertwist_sim::{
-    scenario::MAX_STEPS, LogRow, LogSink, RunResult, RunStatus, Scenario, Simulation,
+    commander::{AutoDisarm, BatteryLevel, FailsafeAction},
+    scenario::MAX_STEPS,
+    LogRow, LogSink, RunResult, RunStatus, Scenario, Simulation,
 };
 
 use super::{
     px4_mode::Px4Mode,
+    telemetry::BatterySnapshot,
     transport::{TransportStats, UdpTransport},
-    Action, ActionResult, ItemNumbers, Link, LinkConfig, LinkStats, PendingAction, VehicleSnapshot,
+    Action, ActionResult, ItemNumbers, Link, LinkConfig, LinkStats, PendingAction, Severity,
+    VehicleSnapshot,
 };
 
 /// Simulated time between two link ticks, s. Documented choice: 10 ms (100 Hz), four times the
@@ -229,6 +233,30 @@ pub struct Vehicle {
     last_index: u16,
     /// The ground station's last mode request as a PX4 mode (reported in HEARTBEAT).
     task: Option<Px4Mode>,
+    /// Auto-disarm on the ground (PX4's commander).
+    auto_disarm: AutoDisarm,
+    /// Battery warnings already reported.
+    battery_warnings_seen: u32,
+    /// The failing pre-arm check last reported (a new one is sent as STATUSTEXT).
+    prearm_reported: Option<&'static str>,
+}
+
+/// Why the vehicle cannot be armed now (PX4's pre-arm checks), `None` when it can.
+pub fn prearm_failure(sim: &Simulation) -> Option<&'static str> {
+    let est = sim.estimate();
+    if !est.position_valid {
+        Some("no position fix")
+    } else if !est.altitude_valid {
+        Some("no altitude estimate")
+    } else if sim
+        .battery_warning()
+        .0
+        .is_some_and(|w| w.level >= BatteryLevel::Low)
+    {
+        Some("battery low")
+    } else {
+        None
+    }
 }
 
 impl Vehicle {
@@ -245,6 +273,55 @@ impl Vehicle {
             home: scenario.home(),
             last_index: 0,
             task: None,
+            auto_disarm: AutoDisarm::default(),
+            battery_warnings_seen: 0,
+            prearm_reported: None,
+        }
+    }
+
+    /// What PX4's commander does beside the controller, once per tick: reports a newly failing
+    /// pre-arm check ("Preflight Fail: ..."), new battery warnings (STATUSTEXT) and follows the
+    /// engine's low-battery return or landing (named AUTO.RTL or AUTO.LAND), and disarms on the
+    /// ground ([`supertwist_sim::commander::DISARM_LAND_S`] after a touchdown,
+    /// [`supertwist_sim::commander::DISARM_PREFLIGHT_S`] after arming without
+    /// taking off).
+    pub fn commander(&mut self, sim: &mut Simulation, link: &mut Link, now_s: f64) {
+        let prearm = prearm_failure(sim);
+        if prearm != self.prearm_reported {
+            self.prearm_reported = prearm;
+            if let (Some(why), false) = (prearm, sim.controller().is_armed()) {
+                link.statustext(
+                    Severity::MAV_SEVERITY_WARNING,
+                    &format!("Preflight Fail: {why}"),
+                );
+            }
+        }
+        let (warning, count) = sim.battery_warning();
+        if count != self.battery_warnings_seen {
+            self.battery_warnings_seen = count;
+            if let Some(w) = warning {
+                let severity = match w.level {
+                    BatteryLevel::Ok | BatteryLevel::Low => Severity::MAV_SEVERITY_WARNING,
+                    BatteryLevel::Critical => Severity::MAV_SEVERITY_CRITICAL,
+                    BatteryLevel::Emergency => Severity::MAV_SEVERITY_EMERGENCY,
+                };
+                link.statustext(severity, &w.text());
+                let task = match w.action {
+                    FailsafeAction::Warn => None,
+                    FailsafeAction::Return => Some(Px4Mode::AutoRtl),
+                    FailsafeAction::Land => Some(Px4Mode::AutoLand),
+                };
+                if task.is_some() {
+                    self.flying = Flying::Command;
+                    self.task = task;
+                }
+            }
+        }
+        let armed = sim.controller().is_armed();
+        let on_ground = sim.plant().state().on_ground;
+        if let Some(reason) = self.auto_disarm.update(armed, on_ground, now_s) {
+            sim.controller_mut().disarm();
+            link.statustext(Severity::MAV_SEVERITY_INFO, &reason.text());
         }
     }
 
@@ -298,6 +375,7 @@ impl Vehicle {
             Action::Takeoff { .. } => Some(Px4Mode::AutoTakeoff),
             Action::Land => Some(Px4Mode::AutoLand),
             Action::ReturnToLaunch => Some(Px4Mode::AutoRtl),
+            Action::Reposition { .. } => Some(Px4Mode::AutoLoiter),
             Action::MissionStart => Some(Px4Mode::AutoMission),
             _ => None,
         };
@@ -341,9 +419,17 @@ impl Vehicle {
                 sim.request_mode(m);
                 None
             }
-            Action::Arm => {
+            Action::Arm { force } => {
+                if let (false, Some(why)) = (force, prearm_failure(sim)) {
+                    return Some(ActionResult::Denied(format!("Preflight Fail: {why}")));
+                }
                 sim.controller_mut().arm();
                 None
+            }
+            Action::Reposition { target, speed_mps } => {
+                let mut wp = item(ItemKind::Waypoint, target);
+                wp.speed_mps = speed_mps.map(|v| v as _);
+                self.command_mission(sim, "reposition", wp)
             }
             Action::Disarm { force } => {
                 if !force && sim.controller().is_armed() && !sim.plant().state().on_ground {
@@ -505,6 +591,15 @@ impl Vehicle {
             mission_index: index,
             mission_complete: complete,
             home: self.home,
+            battery: sim.battery().map(|b| BatterySnapshot {
+                voltage_v: b.voltage_v(),
+                current_a: b.current_a(),
+                remaining: b.soc(),
+                consumed_ah: b.consumed_ah(),
+                cells: b.params().cells,
+                warning: sim.battery_warning().0.map_or(0, |w| w.level as u8),
+            }),
+            prearm_failure: prearm_failure(sim),
             task: match (self.task, self.flying) {
                 // A finished take-off holds there, as PX4's AUTO.LOITER after AUTO.TAKEOFF.
                 (Some(Px4Mode::AutoTakeoff), Flying::Command) if tel.mission_complete => {
@@ -629,6 +724,7 @@ pub fn run_link(scenario: &Scenario, args: &LinkArgs) -> Result<LinkOutcome> {
             }
         }
         vehicle.rc_watchdog(&mut sim, now);
+        vehicle.commander(&mut sim, &mut link, now);
         for _ in 0..steps_per_tick {
             let end = sim.step();
             if sim.controller_updated() {
@@ -724,7 +820,7 @@ mod tests {
             v.apply(&mut sim, 0.0, Action::MissionStart),
             Some(ActionResult::Denied(_))
         ));
-        assert_eq!(v.apply(&mut sim, 0.0, Action::Arm), None);
+        assert_eq!(v.apply(&mut sim, 0.0, Action::Arm { force: false }), None);
         assert!(sim.controller().is_armed());
         // Take-off flies a one-item mission in autonomous mode and hides it from the ground
         // station's mission.
@@ -752,6 +848,51 @@ mod tests {
             (shown.waypoint_reached, shown.mission_complete),
             (None, false)
         );
+    }
+
+    #[test]
+    fn a_failed_pre_arm_check_refuses_arming_unless_forced_and_reposition_flies_and_holds() {
+        let s =
+            sim_of("[sim]\ninitial_position_m = [0.0, 0.0, 0.0]\n[battery]\ninitial_soc = 0.1\n");
+        let mut sim = Simulation::new(&s).unwrap();
+        sim.controller_mut().disarm();
+        let mut v = Vehicle::new(&sim);
+        assert_eq!(prearm_failure(&sim), Some("battery low"));
+        assert_eq!(v.snapshot(&sim).prearm_failure, Some("battery low"));
+        match v.apply(&mut sim, 0.0, Action::Arm { force: false }) {
+            Some(ActionResult::Denied(r)) => assert_eq!(r, "Preflight Fail: battery low"),
+            other => panic!("{other:?}"),
+        }
+        assert!(!sim.controller().is_armed());
+        // A reposition needs the vehicle armed.
+        let goto = Action::Reposition {
+            target: [6.0, 8.0, 4.0],
+            speed_mps: Some(2.0),
+        };
+        assert!(matches!(
+            v.apply(&mut sim, 0.0, goto.clone()),
+            Some(ActionResult::Denied(_))
+        ));
+        assert_eq!(v.apply(&mut sim, 0.0, Action::Arm { force: true }), None);
+        assert!(sim.controller().is_armed());
+        assert_eq!(v.apply(&mut sim, 0.0, goto), None);
+        for _ in 0..20_000 {
+            sim.step();
+        }
+        let p = sim.plant().state().position;
+        assert!(
+            ((p.x - 6.0).powi(2) + (p.y - 8.0).powi(2) + (p.z - 4.0).powi(2)).sqrt() < 0.3,
+            "holds at {p:?}"
+        );
+        let snap = v.snapshot(&sim);
+        assert_eq!(
+            Px4Mode::reported(snap.mode, snap.task),
+            Px4Mode::AutoLoiter,
+            "a reposition is reported as AUTO.LOITER"
+        );
+        let b = snap.battery.expect("a battery");
+        assert!(b.remaining < 0.1 && b.current_a > 5.0, "{b:?}");
+        assert_eq!(b.warning, 1, "low");
     }
 
     #[test]

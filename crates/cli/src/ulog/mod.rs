@@ -28,7 +28,7 @@ pub mod writer;
 #[cfg(test)]
 mod tests;
 
-pub use sink::{event_level, UlogConfig, UlogSink};
+pub use sink::{event_level, BatteryLog, UlogConfig, UlogSink};
 pub use topics::{LogRates, ACTUATOR_SLOTS};
 pub use writer::{ParamValue, UlogWriter};
 

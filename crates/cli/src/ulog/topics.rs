@@ -70,6 +70,8 @@ pub const ATTITUDE_GROUNDTRUTH: TopicId = 25;
 pub const ANGULAR_VELOCITY_GROUNDTRUTH: TopicId = 26;
 /// `sensor_baro`.
 pub const SENSOR_BARO: TopicId = 27;
+/// `battery_status`.
+pub const BATTERY_STATUS: TopicId = 28;
 
 /// Number of `actuator_outputs.output` slots (PX4's).
 pub const ACTUATOR_SLOTS: usize = 16;
@@ -147,7 +149,7 @@ const STATUS_US: u64 = 100_000;
 const SLOW_US: u64 = 200_000;
 
 /// Every topic, indexed by [`TopicId`].
-pub const TOPICS: [Topic; 28] = [
+pub const TOPICS: [Topic; 29] = [
     topic("vehicle_local_position", POSITION_US, LOCAL_POSITION_FIELDS),
     topic(
         "vehicle_local_position_setpoint",
@@ -471,6 +473,28 @@ pub const TOPICS: [Topic; 28] = [
             ("float", "pressure"),
             ("float", "temperature"),
             ("uint32_t", "error_count"),
+        ],
+    ),
+    // PX4 `msg/BatteryStatus.msg` (v1.14/v1.15, with the filtered voltage and current that
+    // Flight Review's power plot reads), the fields the simulated pack has; 1 Hz.
+    topic(
+        "battery_status",
+        1_000_000,
+        &[
+            ("uint64_t", "timestamp"),
+            ("bool", "connected"),
+            ("float", "voltage_v"),
+            ("float", "voltage_filtered_v"),
+            ("float", "current_a"),
+            ("float", "current_filtered_a"),
+            ("float", "current_average_a"),
+            ("float", "discharged_mah"),
+            ("float", "remaining"),
+            ("float", "temperature"),
+            ("uint8_t", "cell_count"),
+            ("uint8_t", "source"),
+            ("uint8_t", "id"),
+            ("uint8_t", "warning"),
         ],
     ),
 ];

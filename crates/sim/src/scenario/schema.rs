@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 use supertwist_control::ControllerConfig;
 use supertwist_model::{Dynamics, Integrator, Params, WindComponent};
 
+use super::battery::BatterySection;
 use super::sensors::{EstimatorSection, SensorsSection};
 use crate::campaign::spec::CampaignSection;
 use crate::pilot::StickKeyframe;
@@ -43,6 +44,9 @@ pub struct Scenario {
     pub estimator: EstimatorSection,
     /// Monte-Carlo campaign distributions (`supertwist campaign`). Default: nothing varies.
     pub campaign: CampaignSection,
+    /// `[battery]`: the battery pack and the low-battery failsafe. Default: a full 4S 5000 mAh
+    /// pack, simulated and reported, not acting on the flight.
+    pub battery: BatterySection,
     /// `[log]`: how the run's logs are written. Default: PX4's logger rates for `log.ulg`.
     pub log: LogSection,
 }
@@ -86,6 +90,7 @@ impl Default for Scenario {
             estimator: EstimatorSection::default(),
             log: LogSection::default(),
             campaign: CampaignSection::default(),
+            battery: BatterySection::default(),
         }
     }
 }
