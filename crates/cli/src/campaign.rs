@@ -32,8 +32,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 use supertwist_sim::campaign::{
-    self, grid_of, records_from_csv, records_to_csv, CampaignInfo, CampaignObserver, Envelope,
-    KeptLog, Part, RunRecord, Shard, MAX_RUNS,
+    self, CampaignInfo, CampaignObserver, KeptLog, Part, RunRecord, Shard, MAX_RUNS,
 };
 use supertwist_sim::{CsvSink, LogRow, LogSink, Scenario};
 
@@ -307,14 +306,10 @@ fn write_outputs(
     scenario_toml: &str,
     timing: &str,
 ) -> Result<Value> {
-    let summary = campaign::summary(&part.info, &part.columns, &part.records);
-    out.write(
-        "campaign.csv",
-        records_to_csv(&part.columns, &part.records).as_bytes(),
-    )?;
-    let json = serde_json::to_string_pretty(&summary).context("cannot serialise campaign.json")?;
-    out.write("campaign.json", format!("{json}\n").as_bytes())?;
-    out.write("envelope.csv", part.envelope.to_csv().as_bytes())?;
+    let (texts, summary) = campaign::output_texts(part);
+    out.write("campaign.csv", texts.csv.as_bytes())?;
+    out.write("campaign.json", texts.json.as_bytes())?;
+    out.write("envelope.csv", texts.envelope.as_bytes())?;
     out.write("scenario.toml", scenario_toml.as_bytes())?;
     let figs = figures::write_all(
         &figures::CampaignFigureInput {
@@ -427,91 +422,10 @@ pub fn run(
     })
 }
 
-/// One shard's output directory, read back.
-fn read_part(dir: &Path) -> Result<(Part, String, Scenario)> {
-    let read = |name: &str| -> Result<String> {
-        let p = dir.join(name);
-        std::fs::read_to_string(&p).with_context(|| {
-            format!(
-                "cannot read {} (is {} the output of `supertwist campaign`?)",
-                p.display(),
-                dir.display()
-            )
-        })
-    };
-    let toml = read("scenario.toml")?;
-    let origin = dir.join("scenario.toml").display().to_string();
-    let scenario = Scenario::from_toml_str(&toml, &origin).map_err(anyhow::Error::new)?;
-    let json: Value = serde_json::from_str(&read("campaign.json")?)
-        .with_context(|| format!("{}: not JSON", dir.join("campaign.json").display()))?;
-    let c = &json["campaign"];
-    let field = |k: &str| -> Result<&Value> {
-        c.get(k).with_context(|| {
-            format!(
-                "{}: campaign.{k} is missing",
-                dir.join("campaign.json").display()
-            )
-        })
-    };
-    let shard = Shard::parse(field("shard")?.as_str().unwrap_or(""))
-        .map_err(|e| anyhow::anyhow!("{}: {e}", dir.join("campaign.json").display()))?;
-    let info = CampaignInfo {
-        scenario: field("scenario")?.as_str().unwrap_or("").to_string(),
-        origin: field("origin")?.as_str().map(str::to_string),
-        seed: field("seed")?
-            .as_u64()
-            .context("campaign.seed is not an integer")?,
-        runs: field("runs")?
-            .as_u64()
-            .context("campaign.runs is not an integer")?,
-        shard,
-        success_max_error_m: scenario.campaign.success_max_error_m,
-        worst_runs: scenario.campaign.worst_runs,
-    };
-    let csv_path = dir.join("campaign.csv");
-    let (columns, records) = records_from_csv(&read("campaign.csv")?)
-        .map_err(|e| anyhow::anyhow!("{}:{e}", csv_path.display()))?;
-    let env_path = dir.join("envelope.csv");
-    let envelope = Envelope::from_csv(&read("envelope.csv")?, grid_of(&scenario))
-        .map_err(|e| anyhow::anyhow!("{}: {e}", env_path.display()))?;
-    Ok((
-        Part {
-            info,
-            columns,
-            records,
-            envelope,
-        },
-        toml,
-        scenario,
-    ))
-}
-
 /// Merges the outputs of shards of one campaign into `out` (default: `out/<name>-campaign/`):
 /// the same `campaign.csv`, `campaign.json` and `envelope.csv` as the unsharded campaign.
 pub fn merge(dirs: &[PathBuf], out: Option<&Path>, force: bool) -> Result<CampaignOutcome> {
-    if dirs.is_empty() {
-        bail!("nothing to merge: give the output directories of the shards");
-    }
-    let mut parts = Vec::new();
-    let mut first: Option<(String, Scenario)> = None;
-    for d in dirs {
-        let (part, toml, scenario) = read_part(d)?;
-        match &first {
-            None => first = Some((toml, scenario)),
-            Some((t, _)) if *t != toml => bail!(
-                "{} and {} ran different scenarios (their scenario.toml differ)",
-                dirs[0].display(),
-                d.display()
-            ),
-            Some(_) => {}
-        }
-        parts.push(part);
-    }
-    let Some((toml, scenario)) = first else {
-        bail!("nothing to merge");
-    };
-    let names: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
-    let whole = campaign::merge(parts, &names).map_err(anyhow::Error::msg)?;
+    let (whole, toml, scenario) = campaign::merge_dirs(dirs).map_err(anyhow::Error::msg)?;
     let out_path = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| default_out_dir(&scenario.name, Shard::WHOLE));

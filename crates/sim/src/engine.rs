@@ -624,6 +624,28 @@ impl<'a> Simulation<'a> {
     /// controller update if k + 1 is one, and the row of k + 1. Returns the final status once
     /// the run has ended (then further calls do nothing and return it again), else `None`.
     pub fn step(&mut self) -> Option<RunStatus> {
+        self.advance(true)
+    }
+
+    /// As [`Simulation::step`], with the plant driven by `rotor_speed_cmd` (rad/s, saturated by
+    /// the plant to [ω_min, ω_max]) instead of the controller, which does not run: an external
+    /// controller (a Python policy) flies the plant. At the steps where the controller would
+    /// update, the sensor model still refreshes [`Simulation::estimate`], so the external
+    /// controller sees what the built-in one would; the schedule, the pilot script and mode
+    /// requests are not read, and [`Simulation::telemetry`] (so the row's mode, references, U
+    /// and σ) stays that of the controller's last update. The run status is checked as for
+    /// [`Simulation::step`] (a flyaway is measured against that last reference). Later
+    /// [`Simulation::step`] calls hand the plant back to the controller.
+    pub fn step_with_rotor_commands(&mut self, rotor_speed_cmd: [f64; 4]) -> Option<RunStatus> {
+        if !self.is_finished() {
+            self.cmd.rotor_speed_cmd = rotor_speed_cmd;
+        }
+        self.advance(false)
+    }
+
+    /// One plant step (see [`Simulation::step`]); the controller runs at its updates only if
+    /// `run_controller`, else only the estimate is refreshed there.
+    fn advance(&mut self, run_controller: bool) -> Option<RunStatus> {
         if self.is_finished() {
             return Some(self.status());
         }
@@ -643,8 +665,25 @@ impl<'a> Simulation<'a> {
         ) {
             self.failed = Some(status);
         }
-        self.update_and_observe();
+        if run_controller {
+            self.update_and_observe();
+        } else {
+            self.estimate_and_observe();
+        }
         self.is_finished().then(|| self.status())
+    }
+
+    /// The estimate of the current step if a controller update is due (and the run has not
+    /// failed), without the controller, then the row of the step, which goes to the metrics.
+    fn estimate_and_observe(&mut self) {
+        let t = self.time();
+        self.updated = false;
+        if self.failed.is_none() && self.k.is_multiple_of(self.every) {
+            self.sensors
+                .estimate(t, self.plant.state(), &mut self.estimate);
+        }
+        fill_row(&mut self.row, t, &self.plant, &self.telemetry, &self.wind);
+        self.metrics.observe(&self.row);
     }
 
     /// The controller update of the current step if it is due (and the run has not failed),

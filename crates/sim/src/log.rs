@@ -452,6 +452,37 @@ impl<W: Write> LogSink for CsvSink<W> {
     }
 }
 
+/// The log's columns as numbers, for columnar copies (the Python package's `Flight.log`).
+impl LogRow {
+    /// Calls `put` once per column of [`Self::CSV_HEADER`], in its order, with the column's
+    /// value as a number: the mode as its [`FlightMode`] number (0 manual .. 3 autonomous), a
+    /// flag as 0 or 1, NaN for a text it does not know. It walks the same fields as
+    /// [`Self::write_csv`], so it follows the columns whatever they are. Nothing is allocated.
+    pub fn for_each_value(&self, mut put: impl FnMut(f64)) {
+        let _ = self.for_each_csv_field(|field| -> Result<(), ()> {
+            match field {
+                Field::Num(v) => put(v),
+                Field::Text(t) => {
+                    // Separators and the newline, possibly with a flag after the comma.
+                    let rest = t.strip_prefix(b",").unwrap_or(t);
+                    match rest {
+                        b"" | b"\n" => {}
+                        b"0" => put(0.0),
+                        b"1" => put(1.0),
+                        name => put(
+                            std::str::from_utf8(name)
+                                .ok()
+                                .and_then(FlightMode::from_name)
+                                .map_or(f64::NAN, |m| f64::from(m as u8)),
+                        ),
+                    }
+                }
+            }
+            Ok(())
+        });
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -559,6 +590,25 @@ mod tests {
             assert!(back.f[0].is_nan());
             assert_eq!(back.sigma[5], 5e-324);
         }
+    }
+
+    #[test]
+    fn every_column_has_one_value_and_the_mode_its_number() {
+        let row = LogRow {
+            t: 2.5,
+            mode: FlightMode::GpsFixed,
+            armed: true,
+            ..LogRow::ZERO
+        };
+        let mut values = Vec::new();
+        row.for_each_value(|v| values.push(v));
+        assert_eq!(values.len(), CSV_COLUMNS);
+        let names: Vec<&str> = LogRow::CSV_HEADER.split(',').collect();
+        let at = |n: &str| values[names.iter().position(|c| *c == n).unwrap()];
+        assert_eq!(at("t"), 2.5);
+        assert_eq!(at("mode"), 2.0);
+        assert_eq!(at("armed"), 1.0);
+        assert_eq!(at("on_ground"), 0.0);
     }
 
     #[test]

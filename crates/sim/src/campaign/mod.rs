@@ -32,6 +32,7 @@
 mod aggregate;
 mod envelope;
 mod exec;
+mod files;
 mod sample;
 pub(crate) mod spec;
 
@@ -44,6 +45,7 @@ pub use exec::{
     grid_of, record_of, run_campaign, run_traced, run_variant, CampaignObserver, CampaignResult,
     KeptLog, Quiet, RunRecord, Shard, METRICS, N_METRICS,
 };
+pub use files::{merge_dirs, output_texts, part_from_texts, read_part, OutputTexts};
 pub use sample::{run_seed, sampled_columns, variant, Variant, DRYDEN_LIGHT_SIGMA_MPS};
 pub use spec::{
     CampaignSection, Dist, InitialSpread, PlantSpread, SensorSpread, SwitchingSpec, WindSpread,
