@@ -103,6 +103,37 @@ impl PyScenario {
         self.loaded.scenario.to_toml_string()
     }
 
+    /// Runs of its campaign (`[campaign] runs`).
+    #[getter]
+    fn campaign_runs(&self) -> u64 {
+        self.loaded.scenario.campaign.runs
+    }
+
+    /// Seed of its campaign (`[campaign] seed`).
+    #[getter]
+    fn campaign_seed(&self) -> u64 {
+        self.loaded.scenario.campaign.seed
+    }
+
+    /// The scenario as a dict with the schema of a scenario file, every field written out
+    /// (`Scenario(d)` gives it back).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let text = serde_json::to_string(&self.loaded.scenario)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+        py.import("json")?.getattr("loads")?.call1((text,))
+    }
+
+    /// Pickling (Ray, multiprocessing): the scenario as TOML with its origin, exactly.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let f = py.import("supertwist._core")?.getattr("scenario_from_resolved")?;
+        let args = (
+            self.loaded.scenario.to_toml_string(),
+            self.loaded.origin.clone(),
+            self.loaded.from_file,
+        );
+        PyTuple::new(py, [f, args.into_pyobject(py)?.into_any()])
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Scenario(name={:?}, origin={:?}, duration_s={}, dt_s={})",
@@ -119,6 +150,26 @@ impl PyScenario {
 #[pyo3(signature = (scenario=None))]
 pub fn load_scenario(py: Python<'_>, scenario: Option<&Bound<'_, PyAny>>) -> PyResult<PyScenario> {
     PyScenario::new(py, scenario)
+}
+
+/// `_core.scenario_from_resolved(toml, origin, from_file)`: a scenario from the TOML of
+/// `Scenario.to_toml()` (no `base`), keeping the origin it was first read from (so that a
+/// campaign run elsewhere names the same file).
+#[pyfunction]
+pub fn scenario_from_resolved(
+    py: Python<'_>,
+    toml: &str,
+    origin: String,
+    from_file: bool,
+) -> PyResult<PyScenario> {
+    let scenario = Scenario::from_toml_str(toml, &origin).map_err(|e| scenario_error(py, &e))?;
+    Ok(PyScenario {
+        loaded: Loaded {
+            scenario,
+            origin,
+            from_file,
+        },
+    })
 }
 
 /// True if a string names a file rather than holding a TOML text: one line, and it ends in

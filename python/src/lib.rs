@@ -43,6 +43,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::PySimulation>()?;
     m.add_class::<campaign::PyCampaign>()?;
     m.add_function(wrap_pyfunction!(convert::load_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(convert::scenario_from_resolved, m)?)?;
     m.add_function(wrap_pyfunction!(flight::run, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::campaign, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::merge, m)?)?;

@@ -458,18 +458,27 @@ impl PySimulation {
         Ok(Self::status_name(out))
     }
 
-    /// One plant step driven by the rotor-speed commands `w` (4 values, rad/s, rotor
-    /// numbering of docs/conventions.md; the plant saturates them to [omega_min, omega_max]).
+    /// `n` plant steps (default 1) driven by the rotor-speed commands `w` (4 values, rad/s,
+    /// rotor numbering of docs/conventions.md; the plant saturates them to [omega_min,
+    /// omega_max]).
     /// The built-in controller does not run; the estimate is still refreshed at its update
     /// steps. Returns the final status once the run has ended, else None.
+    #[pyo3(signature = (w, n=1))]
     fn step_with_rotor_commands(
         &mut self,
         py: Python<'_>,
         w: [f64; 4],
+        n: u64,
     ) -> PyResult<Option<&'static str>> {
-        let sim = self.sim_mut()?;
-        let out = sim.step_with_rotor_commands(w);
-        self.log_row();
+        self.sim()?;
+        let mut out = None;
+        for _ in 0..n {
+            out = self.owned.sim.as_mut().and_then(|s| s.step_with_rotor_commands(w));
+            self.log_row();
+            if out.is_some() {
+                break;
+            }
+        }
         self.refresh(py);
         Ok(Self::status_name(out))
     }
