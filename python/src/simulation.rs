@@ -488,29 +488,41 @@ impl PySimulation {
     /// `controller(estimate, action)` is called with the live estimate array
     /// (`estimate_array`) and a 4-value float64 array to fill with rotor-speed commands,
     /// rad/s; it may instead return the 4 commands. The plant holds them until the next update.
-    /// Nothing is allocated per call beyond Python's own call. Returns the final status once
+    /// The controller may read the simulation (not step it). Nothing is allocated per call
+    /// beyond Python's own call. Returns the final status once
     /// the run has ended, else None. An exception from the controller stops the flight and
     /// propagates.
     #[pyo3(signature = (controller, steps=None))]
     fn fly(
-        &mut self,
-        py: Python<'_>,
+        slf: &Bound<'_, Self>,
         controller: &Bound<'_, PyAny>,
         steps: Option<u64>,
     ) -> PyResult<Option<&'static str>> {
-        let total = {
-            let sim = self.sim()?;
-            steps.unwrap_or(sim.steps() - sim.step_index())
+        let py = slf.py();
+        let (total, every, est, act, act_buf) = {
+            let me = slf.borrow();
+            let sim = me.sim()?;
+            (
+                steps.unwrap_or(sim.steps() - sim.step_index()),
+                me.every,
+                me.estimate_view.bind(py).clone(),
+                me.action_view.bind(py).clone(),
+                me.action_buf.bind(py).clone(),
+            )
         };
-        let est = self.estimate_view.bind(py).clone();
-        let act = self.action_view.bind(py).clone();
-        let act_buf = self.action_buf.bind(py).clone();
         let mut w = [0.0; 4];
         let mut out = None;
         for _ in 0..total {
-            let k = self.sim()?.step_index();
-            if k.is_multiple_of(self.every) {
-                self.refresh(py);
+            // The simulation is not borrowed while the controller runs: it may read it.
+            let due = {
+                let me = slf.borrow();
+                let due = me.sim()?.step_index().is_multiple_of(every);
+                if due {
+                    me.refresh(py);
+                }
+                due
+            };
+            if due {
                 let r = controller.call1((&est, &act))?;
                 w = if r.is_none() {
                     read_f64s::<4>(&act_buf)
@@ -518,13 +530,14 @@ impl PySimulation {
                     r.extract::<[f64; 4]>()?
                 };
             }
-            out = self.sim_mut()?.step_with_rotor_commands(w);
-            self.log_row();
+            let mut me = slf.borrow_mut();
+            out = me.sim_mut()?.step_with_rotor_commands(w);
+            me.log_row();
             if out.is_some() {
                 break;
             }
         }
-        self.refresh(py);
+        slf.borrow().refresh(py);
         Ok(Self::status_name(out))
     }
 

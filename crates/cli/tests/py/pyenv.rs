@@ -42,14 +42,20 @@ fn run(cmd: &mut Command, what: &str) {
 /// The directory of the shared virtual environment with [`REQUIREMENTS`] installed, creating it
 /// if needed. Panics (fails the test) if Python or pip cannot provide it.
 pub fn venv() -> PathBuf {
+    venv_named("supertwist-pyvenv", REQUIREMENTS)
+}
+
+/// As [`venv`], for another set of pinned `requirements`, in its own environment `name` under
+/// the cargo target directory (the Python package's tests: numpy, gymnasium, Ray, maturin).
+pub fn venv_named(name: &str, requirements: &[&str]) -> PathBuf {
     let base = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
-    let dir = base.join("supertwist-pyvenv");
-    let want = REQUIREMENTS.join("\n");
+    let dir = base.join(name);
+    let want = requirements.join("\n");
     let ready = dir.join(".ready");
     if std::fs::read_to_string(&ready).ok().as_deref() == Some(want.as_str()) {
         return dir;
     }
-    let lock = base.join("supertwist-pyvenv.lock");
+    let lock = base.join(format!("{name}.lock"));
     let _guard = Lock::acquire(&lock);
     if std::fs::read_to_string(&ready).ok().as_deref() == Some(want.as_str()) {
         return dir;
@@ -62,7 +68,7 @@ pub fn venv() -> PathBuf {
     run(
         Command::new(dir.join("bin").join("python"))
             .args(["-m", "pip", "install", "--disable-pip-version-check", "-q"])
-            .args(REQUIREMENTS),
+            .args(requirements),
         "pip install of the pinned test packages",
     );
     std::fs::write(&ready, want).expect("writing the venv marker");
