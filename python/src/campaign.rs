@@ -9,8 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use supertwist_sim::campaign as sim_campaign;
 use supertwist_sim::campaign::{
-    output_texts, part_from_texts, CampaignInfo, OutputTexts, Part, Quiet, Shard, MAX_RUNS,
-    METRICS,
+    output_texts, part_from_texts, CampaignInfo, OutputTexts, Part, Quiet, Shard, MAX_RUNS, METRICS,
 };
 
 use crate::convert::load;
@@ -104,9 +103,15 @@ impl PyCampaign {
         let r = &self.part.records;
         d.set_item("index", r.iter().map(|x| x.index).collect::<Vec<_>>())?;
         d.set_item("seed", r.iter().map(|x| x.seed).collect::<Vec<_>>())?;
-        d.set_item("status", r.iter().map(|x| x.status.as_str()).collect::<Vec<_>>())?;
+        d.set_item(
+            "status",
+            r.iter().map(|x| x.status.as_str()).collect::<Vec<_>>(),
+        )?;
         d.set_item("fail_t_s", r.iter().map(|x| x.fail_t_s).collect::<Vec<_>>())?;
-        d.set_item("cause", r.iter().map(|x| x.cause.as_str()).collect::<Vec<_>>())?;
+        d.set_item(
+            "cause",
+            r.iter().map(|x| x.cause.as_str()).collect::<Vec<_>>(),
+        )?;
         for (k, name) in self.part.columns.iter().enumerate() {
             d.set_item(name, r.iter().map(|x| x.sampled[k]).collect::<Vec<_>>())?;
         }

@@ -125,7 +125,9 @@ impl PyScenario {
 
     /// Pickling (Ray, multiprocessing): the scenario as TOML with its origin, exactly.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
-        let f = py.import("supertwist._core")?.getattr("scenario_from_resolved")?;
+        let f = py
+            .import("supertwist._core")?
+            .getattr("scenario_from_resolved")?;
         let args = (
             self.loaded.scenario.to_toml_string(),
             self.loaded.origin.clone(),
@@ -192,8 +194,9 @@ pub fn load(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Loaded> 
     }
     if let Ok(d) = obj.cast::<PyDict>() {
         let table = table_of(py, d, "")?;
-        let text = toml::to_string(&table)
-            .map_err(|e| scenario_message(py, DICT_ORIGIN, format!("cannot be written as TOML: {e}")))?;
+        let text = toml::to_string(&table).map_err(|e| {
+            scenario_message(py, DICT_ORIGIN, format!("cannot be written as TOML: {e}"))
+        })?;
         let scenario = Scenario::from_toml_str(&text, DICT_ORIGIN).map_err(|mut e| {
             // Lines and columns would be those of the TOML written from the dict: the field
             // path is what locates the error.
@@ -258,7 +261,11 @@ fn table_of(py: Python<'_>, d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml:
                 DICT_ORIGIN,
                 format!(
                     "{}a key is {}, expected a str",
-                    if path.is_empty() { String::new() } else { format!("field `{path}`: ") },
+                    if path.is_empty() {
+                        String::new()
+                    } else {
+                        format!("field `{path}`: ")
+                    },
                     k.repr()?
                 ),
             ));
@@ -297,7 +304,10 @@ fn value_of(py: Python<'_>, v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::
     if v.cast::<PyInt>().is_ok() {
         return match v.extract::<i64>() {
             Ok(i) => Ok(Value::Integer(i)),
-            Err(_) => Err(bad(format!("{} (beyond a 64-bit signed integer)", v.repr()?))),
+            Err(_) => Err(bad(format!(
+                "{} (beyond a 64-bit signed integer)",
+                v.repr()?
+            ))),
         };
     }
     if v.cast::<PyFloat>().is_ok() {
@@ -327,7 +337,12 @@ fn value_of(py: Python<'_>, v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::
     for m in ["tolist", "item"] {
         if v.hasattr(m)? {
             if let Ok(x) = v.call_method0(m) {
-                if !x.is(v) && (x.cast::<PyList>().is_ok() || x.cast::<PyFloat>().is_ok() || x.cast::<PyInt>().is_ok() || x.cast::<PyBool>().is_ok()) {
+                if !x.is(v)
+                    && (x.cast::<PyList>().is_ok()
+                        || x.cast::<PyFloat>().is_ok()
+                        || x.cast::<PyInt>().is_ok()
+                        || x.cast::<PyBool>().is_ok())
+                {
                     return value_of(py, &x, path);
                 }
             }

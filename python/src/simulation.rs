@@ -184,7 +184,9 @@ fn view<'py>(
     writeable: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let np = py.import("numpy")?;
-    let a = np.getattr("frombuffer")?.call1((buf, np.getattr("float64")?))?;
+    let a = np
+        .getattr("frombuffer")?
+        .call1((buf, np.getattr("float64")?))?;
     if !writeable {
         a.getattr("flags")?.setattr("writeable", false)?;
     }
@@ -223,7 +225,9 @@ fn finite(name: &str, v: f64) -> PyResult<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(PyValueError::new_err(format!("{name} must be finite, got {v}")))
+        Err(PyValueError::new_err(format!(
+            "{name} must be finite, got {v}"
+        )))
     }
 }
 
@@ -473,7 +477,11 @@ impl PySimulation {
         self.sim()?;
         let mut out = None;
         for _ in 0..n {
-            out = self.owned.sim.as_mut().and_then(|s| s.step_with_rotor_commands(w));
+            out = self
+                .owned
+                .sim
+                .as_mut()
+                .and_then(|s| s.step_with_rotor_commands(w));
             self.log_row();
             if out.is_some() {
                 break;
@@ -673,7 +681,9 @@ impl PySimulation {
         self.sim_mut()?
             .controller_mut()
             .set_mission(&items)
-            .map_err(|e| MissionError::new_err(format!("mission rejected by the controller: {e:?}")))
+            .map_err(|e| {
+                MissionError::new_err(format!("mission rejected by the controller: {e:?}"))
+            })
     }
 
     /// Simulation time of the current step, s.
@@ -832,7 +842,10 @@ impl PySimulation {
             .take()
             .ok_or_else(|| PyRuntimeError::new_err("the simulation has been finished"))?;
         let result = sim.finish();
-        let log = self.log.take().unwrap_or_else(|| ColumnLog::with_capacity(0));
+        let log = self
+            .log
+            .take()
+            .unwrap_or_else(|| ColumnLog::with_capacity(0));
         let rows = log.rows();
         let s = summary(&result, &self.loaded, self.log_every as usize, rows as u64);
         self.result = Some(result);

@@ -33,7 +33,11 @@ fn run(cmd: &mut Command, what: &str) -> String {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(out.status.success(), "{what} failed ({}):\n{text}", out.status);
+    assert!(
+        out.status.success(),
+        "{what} failed ({}):\n{text}",
+        out.status
+    );
     text
 }
 
@@ -46,7 +50,12 @@ fn python_package_passes_its_pytest_suite() {
     run(
         Command::new(&python)
             .args(["-m", "pip", "install", "--disable-pip-version-check", "-q"])
-            .args(["--no-build-isolation", "--no-deps", "--force-reinstall", "./python"])
+            .args([
+                "--no-build-isolation",
+                "--no-deps",
+                "--force-reinstall",
+                "./python",
+            ])
             .env("VIRTUAL_ENV", &venv)
             .env("PATH", path_with(&venv.join("bin")))
             .current_dir(&repo),
@@ -54,7 +63,14 @@ fn python_package_passes_its_pytest_suite() {
     );
     let out = run(
         Command::new(&python)
-            .args(["-m", "pytest", "-q", "-p", "no:cacheprovider", "python/tests"])
+            .args([
+                "-m",
+                "pytest",
+                "-q",
+                "-p",
+                "no:cacheprovider",
+                "python/tests",
+            ])
             .env("SUPERTWIST_BIN", env!("CARGO_BIN_EXE_supertwist"))
             .env("RAY_USAGE_STATS_ENABLED", "0")
             .current_dir(&repo),

@@ -469,12 +469,10 @@ impl LogRow {
                         b"" | b"\n" => {}
                         b"0" => put(0.0),
                         b"1" => put(1.0),
-                        name => put(
-                            std::str::from_utf8(name)
-                                .ok()
-                                .and_then(FlightMode::from_name)
-                                .map_or(f64::NAN, |m| f64::from(m as u8)),
-                        ),
+                        name => put(std::str::from_utf8(name)
+                            .ok()
+                            .and_then(FlightMode::from_name)
+                            .map_or(f64::NAN, |m| f64::from(m as u8))),
                     }
                 }
             }
