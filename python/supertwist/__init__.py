@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Callable, Iterable, Optional, Sequence, Union
+from typing import Any, Iterable, Optional, Union
 
 import numpy as np
 
@@ -159,7 +159,7 @@ def run(scenario: ScenarioLike = None, *, out: Optional[Union[str, os.PathLike]]
     return Flight(text, raw, rows)
 
 
-def _named(values: np.ndarray, names: Sequence[str], groups) -> dict[str, Any]:
+def _named(values: np.ndarray, groups) -> dict[str, Any]:
     d: dict[str, Any] = {}
     for key, sl in groups:
         d[key] = values[sl].copy()
@@ -192,7 +192,7 @@ class Simulation(_core.Simulation):
         """The plant's true state now: position (m), velocity (m/s), euler (rad), euler_rate
         (rad/s), rotor_speed (rad/s), world ENU, on_ground, and t (s)."""
         a = self.state_array
-        d = _named(a, STATE_FIELDS, _STATE_GROUPS)
+        d = _named(a, _STATE_GROUPS)
         d["on_ground"] = bool(a[16])
         d["t"] = self.t
         return d
@@ -202,7 +202,7 @@ class Simulation(_core.Simulation):
         """The estimate the controller sees (its sensor models): position, velocity, euler,
         euler_rate, position_valid, altitude_valid."""
         a = self.estimate_array
-        d = _named(a, ESTIMATE_FIELDS, _ESTIMATE_GROUPS)
+        d = _named(a, _ESTIMATE_GROUPS)
         d["position_valid"] = bool(a[12])
         d["altitude_valid"] = bool(a[13])
         return d

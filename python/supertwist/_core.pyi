@@ -1,0 +1,183 @@
+"""Type stubs of the Rust extension module ``supertwist._core`` (see ``python/src/``). Users
+call the package's wrappers (``supertwist.run``, ``supertwist.Simulation``, ...), which turn
+these raw results into numpy arrays and dicts."""
+
+import os
+from typing import Any, Callable, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+#: The log's columns, as in log.csv (``LogRow::CSV_HEADER``).
+LOG_COLUMNS: list[str]
+#: Layout of ``Simulation.estimate_array``.
+ESTIMATE_FIELDS: list[str]
+#: Layout of ``Simulation.state_array``.
+STATE_FIELDS: list[str]
+#: The built-in forest-fire scenario (``scenarios/forest_fire.toml``).
+FOREST_FIRE_TOML: str
+
+ScenarioLike = Union[str, os.PathLike[str], dict[str, Any], "Scenario", None]
+
+class ScenarioError(ValueError):
+    """A scenario that could not be read, parsed or accepted; ``str(e)`` is the CLI's message."""
+
+    origin: str
+    line: int
+    column: int
+    field: str
+    got: Optional[str]
+    expected: Optional[str]
+
+class MissionError(ValueError):
+    """A mission (items or a mission file) that could not be read or accepted."""
+
+class CampaignError(ValueError):
+    """A campaign that cannot run (runs, jobs, shard) or shards that do not merge."""
+
+class Scenario:
+    """A parsed, validated scenario: load once, run many times. Pickles exactly."""
+
+    def __init__(self, scenario: ScenarioLike = None) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def origin(self) -> str: ...
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def dt_s(self) -> float: ...
+    @property
+    def controller_every(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def hover_rotor_speed(self) -> float:
+        """rad/s."""
+    @property
+    def rotor_speed_range(self) -> tuple[float, float]:
+        """(omega_min, omega_max), rad/s."""
+    @property
+    def campaign_runs(self) -> int: ...
+    @property
+    def campaign_seed(self) -> int: ...
+    def to_toml(self) -> str: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+def load_scenario(scenario: ScenarioLike = None) -> Scenario: ...
+def scenario_from_resolved(toml: str, origin: str, from_file: bool) -> Scenario: ...
+def run(
+    scenario: ScenarioLike = None, *, out: Optional[str] = None, log_every: int = 1
+) -> tuple[str, bytes, int]:
+    """(summary.json text, log columns as f64 bytes, rows)."""
+
+class Simulation:
+    def __init__(
+        self,
+        scenario: ScenarioLike = None,
+        *,
+        seed: Optional[int] = None,
+        initial_position: Optional[Sequence[float]] = None,
+        initial_yaw_deg: Optional[float] = None,
+        duration_s: Optional[float] = None,
+        initial_mode: Optional[str] = None,
+        log_every: Optional[int] = None,
+    ) -> None: ...
+    def step(self, n: int = 1) -> Optional[str]: ...
+    def step_with_rotor_commands(self, w: Sequence[float], n: int = 1) -> Optional[str]: ...
+    def fly(
+        self,
+        controller: Callable[
+            [npt.NDArray[np.float64], npt.NDArray[np.float64]], Optional[Sequence[float]]
+        ],
+        steps: Optional[int] = None,
+    ) -> Optional[str]: ...
+    def set_attitude_setpoint(
+        self,
+        roll: float,
+        pitch: float,
+        yaw: float,
+        thrust_n: Optional[float] = None,
+        *,
+        altitude_m: Optional[float] = None,
+    ) -> None: ...
+    def set_position_setpoint(self, x: float, y: float, z: float, yaw: float) -> None: ...
+    def clear_setpoint(self) -> None: ...
+    def set_sticks(
+        self,
+        roll: Optional[float] = None,
+        pitch: Optional[float] = None,
+        yaw: Optional[float] = None,
+        throttle: Optional[float] = None,
+        valid: bool = True,
+    ) -> None: ...
+    def request_mode(self, mode: str) -> None: ...
+    def arm(self) -> None: ...
+    def disarm(self) -> None: ...
+    def set_mission(self, mission: Union[list[dict[str, Any]], str, os.PathLike[str]]) -> None: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def step_index(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def controller_every(self) -> int: ...
+    @property
+    def finished(self) -> bool: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def failure(self) -> Optional[tuple[float, str]]: ...
+    @property
+    def mode(self) -> str: ...
+    @property
+    def estimate_array(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def state_array(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def telemetry(self) -> dict[str, Any]: ...
+    @property
+    def rotor_commands(self) -> list[float]: ...
+    @property
+    def events(self) -> list[tuple[float, str]]: ...
+    @property
+    def switches(self) -> list[tuple[float, str, str, str]]: ...
+    def finish(self) -> Any: ...
+
+class Campaign:
+    @property
+    def csv(self) -> str: ...
+    @property
+    def json(self) -> str: ...
+    @property
+    def envelope_csv(self) -> str: ...
+    @property
+    def scenario_toml(self) -> str: ...
+    @property
+    def sampled_columns(self) -> list[str]: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def runs(self) -> int: ...
+    @property
+    def shard(self) -> tuple[int, int]: ...
+    @property
+    def wall_s(self) -> float: ...
+    def columns(self) -> dict[str, list[Any]]: ...
+    def write(self, dir: str) -> None: ...
+
+def campaign(
+    scenario: ScenarioLike = None,
+    runs: Optional[int] = None,
+    seed: Optional[int] = None,
+    jobs: Optional[int] = None,
+    shard: Optional[tuple[int, int]] = None,
+) -> Campaign: ...
+def merge(parts: Sequence[Union[Campaign, str]]) -> Campaign: ...
+def campaign_from_texts(
+    scenario_toml: str, campaign_json: str, campaign_csv: str, envelope_csv: str
+) -> Campaign: ...
