@@ -296,6 +296,10 @@ impl PySimulation {
     /// setpoint through its stack); the row is logged.
     fn one_step(&mut self) -> Option<RunStatus> {
         let sim = self.owned.sim.as_mut()?;
+        if sim.is_finished() {
+            // Nothing advances, and the last row is logged already.
+            return Some(sim.status());
+        }
         let out = match self.external.as_mut() {
             None => sim.step(),
             Some(x) => {
@@ -309,6 +313,17 @@ impl PySimulation {
                 sim.step_with_rotor_commands(x.rotor)
             }
         };
+        self.log_row();
+        out
+    }
+
+    /// One plant step with rotor commands `w` (rad/s), the row logged.
+    fn rotor_step(&mut self, w: [f64; 4]) -> Option<RunStatus> {
+        let sim = self.owned.sim.as_mut()?;
+        if sim.is_finished() {
+            return Some(sim.status());
+        }
+        let out = sim.step_with_rotor_commands(w);
         self.log_row();
         out
     }
@@ -477,12 +492,7 @@ impl PySimulation {
         self.sim()?;
         let mut out = None;
         for _ in 0..n {
-            out = self
-                .owned
-                .sim
-                .as_mut()
-                .and_then(|s| s.step_with_rotor_commands(w));
-            self.log_row();
+            out = self.rotor_step(w);
             if out.is_some() {
                 break;
             }
@@ -538,9 +548,7 @@ impl PySimulation {
                     r.extract::<[f64; 4]>()?
                 };
             }
-            let mut me = slf.borrow_mut();
-            out = me.sim_mut()?.step_with_rotor_commands(w);
-            me.log_row();
+            out = slf.borrow_mut().rotor_step(w);
             if out.is_some() {
                 break;
             }

@@ -19,6 +19,9 @@ def test_stepping_the_built_in_controller_is_run(tmp_path):
     while status is None:
         status = sim.step(997)  # not a divisor of the run: the last call is cut short
     assert status == "completed" and sim.finished and sim.step_index == sim.steps == 80000
+    # Stepping a finished run does nothing (and logs nothing more).
+    assert sim.step(5) == "completed" and sim.step_with_rotor_commands([0.0] * 4) == "completed"
+    assert sim.step_index == 80000
     flight = sim.finish()
     ref = supertwist.run(None, log_every=100)
     drop = lambda m: {k: v for k, v in m.items() if k != "steps_per_s"}
