@@ -140,3 +140,48 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(Part, String, Scenario), String> 
     let whole = merge(parts, &names)?;
     Ok((whole, toml, scenario))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::{run_campaign, Quiet};
+
+    #[test]
+    fn a_part_read_back_from_its_texts_is_the_part() {
+        let mut s = Scenario::forest_fire();
+        s.sim.duration_s = 1.0;
+        s.campaign.plant.mass = Some(crate::campaign::Dist::Uniform([-0.1, 0.1]));
+        let r = run_campaign(&s, 3, 0..4, 1, &Quiet).unwrap();
+        let part = Part {
+            info: CampaignInfo {
+                scenario: s.name.clone(),
+                origin: Some("a b.toml".into()),
+                seed: 3,
+                runs: 4,
+                shard: Shard::WHOLE,
+                success_max_error_m: None,
+                worst_runs: s.campaign.worst_runs,
+            },
+            columns: r.columns,
+            records: r.records,
+            envelope: r.envelope,
+        };
+        let (texts, summary) = output_texts(&part);
+        assert_eq!(summary["runs_in_results"], 4);
+        let toml = s.to_toml_string();
+        let (back, scenario) = part_from_texts(
+            Path::new("d"),
+            &toml,
+            &texts.json,
+            &texts.csv,
+            &texts.envelope,
+        )
+        .unwrap();
+        assert_eq!(back, part);
+        assert_eq!(scenario, s);
+        assert_eq!(output_texts(&back).0, texts);
+        let err =
+            part_from_texts(Path::new("d"), &toml, "{}", &texts.csv, &texts.envelope).unwrap_err();
+        assert_eq!(err, "d/campaign.json: campaign.shard is missing");
+    }
+}
