@@ -29,7 +29,7 @@ fn hover_commands_hold_the_hover_and_the_controller_does_not_run() {
         status = sim.step_with_rotor_commands([w; 4]);
         // The estimate is the state of the latest update step (every 4 plant steps).
         let k = sim.step_index();
-        if k % 4 == 0 {
+        if k.is_multiple_of(4) {
             assert_eq!(sim.estimate().position, sim.plant().state().position);
         }
         assert!(!sim.controller_updated());
@@ -61,7 +61,9 @@ fn idle_commands_fall_and_crash_and_step_hands_back_to_the_controller() {
     assert!(z < 1.8, "{z}");
     while sim.step().is_none() {}
     assert!(sim.status().is_completed(), "{}", sim.status());
-    assert!(sim.controller_updated() || sim.step_index() % 4 != 0);
+    // The last step, 2000, is a controller update: the controller flies again.
+    assert_eq!(sim.step_index(), 2000);
+    assert!(sim.controller_updated());
 }
 
 fn allocations_of_external_steps(steps: usize) -> u64 {
