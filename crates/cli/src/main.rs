@@ -4,7 +4,8 @@
 //!
 //! Exit codes: 0 success; 1 an error (bad scenario, I/O); 2 a usage error (clap); 3 the run's
 //! outputs were written but the flight did not complete (crashed, diverged, flyaway, ...);
-//! 5 the run reached its end but its mission is not complete.
+//! 4 `check-gains`: conditions (32)/(36) fail on a channel; 5 the run reached its end but its
+//! mission is not complete.
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -12,7 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use supertwist_cli::check_gains::{self, DeltaSource, DEFAULT_BOUNDARY_LAYER, DEFAULT_DELTA};
 use supertwist_cli::link::{session, transport::parse_gcs_address};
-use supertwist_cli::perturbation::{Perturbation, DEFAULT_SIGMA_FLOOR};
+use supertwist_cli::perturbation::{Percentile, Perturbation, DEFAULT_SIGMA_FLOOR};
 use supertwist_cli::run::{self, load_scenario, RunArgs};
 use supertwist_sim::Scenario;
 
@@ -33,7 +34,8 @@ const EXIT_MISSION_INCOMPLETE: u8 = 5;
                   its log, summary, Figures 1-7 and an HTML report; give it a scenario file to \
                   fly your own (`supertwist scenario --print-default` shows every field).\n\n\
                   Exit codes: 0 success, 1 error, 2 usage error, 3 the flight did not complete, \
-                  5 the run reached its end but the mission is not complete."
+                  4 check-gains: the gain conditions fail on a channel, 5 the run reached its \
+                  end but the mission is not complete."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -78,6 +80,21 @@ enum Command {
     CheckGains(CheckGainsCmd),
     /// Scenario files: print the full default scenario, commented, or check a file.
     Scenario(ScenarioCmd),
+    /// Predict the attitude limit cycle of the STA against the motors' lag (harmonic balance)
+    /// for several motor bandwidths, and with --simulate fly each to compare.
+    #[command(
+        long_about = "Predict, by harmonic balance (the describing function of the STA with \
+        the plant's second-order motors, Boiko & Fridman 2005), the limit cycle of the paper's \
+        attitude law: its frequency and the high-frequency RMS of roll, U2 and the rotor \
+        speeds, as the run's chattering measure reports them, for each motor natural \
+        frequency ω_n of --omega-n. The gains are the scenario's (default: the built-in \
+        forest-fire mission).\n\n\
+        With --simulate, each ω_n is also flown (the scenario with [vehicle] \
+        motor_natural_freq = ω_n and attitude_law = \"paper\") and its GPS-fixed hover \
+        measured. With --out DIR, chatter_prediction.csv and the figure \
+        chatter_prediction.svg/.png are written there."
+    )]
+    ChatterPredict(ChatterPredictCmd),
     /// Fly a scenario as a MAVLink 2 vehicle for QGroundControl, pymavlink or MAVSDK, in real
     /// time or faster.
     #[command(
@@ -301,12 +318,42 @@ struct CheckGainsCmd {
     /// f̄_i = σ̇_i + V_i, which contains those terms (g for z).
     #[arg(long, value_enum, default_value_t = PerturbationArg::Residual)]
     perturbation: PerturbationArg,
+    /// With --from-log: which statistic of |f̄_i| / |σ_i|^½ over the flight is δ_i for the
+    /// verdict: the median, the 99th percentile, or the maximum (one sample sets it).
+    #[arg(long, value_enum, default_value_t = JudgeArg::P99)]
+    judge: JudgeArg,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum JudgeArg {
+    P50,
+    P99,
+    Max,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 enum PerturbationArg {
     Residual,
     Paper,
+}
+
+#[derive(Args, Debug)]
+struct ChatterPredictCmd {
+    /// Scenario whose gains and plant are used. Default: the built-in forest-fire mission.
+    scenario: Option<PathBuf>,
+    /// Motor natural frequencies ω_n to predict for, rad/s.
+    #[arg(long, value_name = "W1,W2,..", value_delimiter = ',',
+          default_values_t = [25.0, 35.0, 50.0, 100.0, 200.0], value_parser = parse_positive)]
+    omega_n: Vec<f64>,
+    /// Also fly each ω_n and measure the hover.
+    #[arg(long)]
+    simulate: bool,
+    /// Write chatter_prediction.csv and the figure into this directory.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Use an output directory that supertwist did not create.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Args, Debug)]
@@ -384,8 +431,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.command {
         Command::Run(c) => cmd_run(c),
-        Command::CheckGains(c) => cmd_check_gains(c).map(|()| ExitCode::SUCCESS),
+        Command::CheckGains(c) => cmd_check_gains(c),
         Command::Scenario(c) => cmd_scenario(c).map(|()| ExitCode::SUCCESS),
+        Command::ChatterPredict(c) => cmd_chatter_predict(c).map(|()| ExitCode::SUCCESS),
         Command::Link(c) => cmd_link(c),
         Command::Campaign(c) => cmd_campaign(c),
         Command::Pil(c) => cmd_pil(c),
@@ -564,7 +612,10 @@ fn cmd_link(c: LinkCmd) -> Result<ExitCode> {
     }
 }
 
-fn cmd_check_gains(c: CheckGainsCmd) -> Result<()> {
+/// Exit code of `check-gains` when conditions (32)/(36) fail on a channel.
+const EXIT_GAINS_FAIL: u8 = 4;
+
+fn cmd_check_gains(c: CheckGainsCmd) -> Result<ExitCode> {
     let from_log_scenario = c
         .from_log
         .as_ref()
@@ -580,7 +631,12 @@ fn cmd_check_gains(c: CheckGainsCmd) -> Result<()> {
                 PerturbationArg::Residual => Perturbation::Residual,
                 PerturbationArg::Paper => Perturbation::Paper,
             };
-            check_gains::delta_from_log(dir, &config.vehicle, &gains, kind, c.sigma_floor)?
+            let judge = match c.judge {
+                JudgeArg::P50 => Percentile::P50,
+                JudgeArg::P99 => Percentile::P99,
+                JudgeArg::Max => Percentile::Max,
+            };
+            check_gains::delta_from_log(dir, &config.vehicle, &gains, kind, c.sigma_floor, judge)?
         }
         None => DeltaSource::Given(c.delta.map(|d| d.0).unwrap_or([DEFAULT_DELTA; 6])),
     };
@@ -599,6 +655,56 @@ fn cmd_check_gains(c: CheckGainsCmd) -> Result<()> {
             &report
         )
     );
+    Ok(if check_gains::all_met(&report) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_GAINS_FAIL)
+    })
+}
+
+fn cmd_chatter_predict(c: ChatterPredictCmd) -> Result<()> {
+    use rayon::prelude::*;
+    use supertwist_cli::chatter_predict as cp;
+    let loaded = load_scenario(c.scenario.as_deref())?;
+    let scenario = &loaded.scenario;
+    let rows: Vec<cp::Row> = c
+        .omega_n
+        .par_iter()
+        .map(|&wn| {
+            let mut row = cp::predict_row(scenario, wn);
+            if c.simulate {
+                row.measured = cp::simulate(scenario, wn);
+            }
+            row
+        })
+        .collect();
+    print!("{}", cp::render(scenario, &rows));
+    if let Some(dir) = &c.out {
+        let out = supertwist_cli::output::OutDir::prepare(dir, c.force)?;
+        out.write("chatter_prediction.csv", cp::csv(&rows).as_bytes())?;
+        let (lo, hi) = c
+            .omega_n
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &w| (a.min(w), b.max(w)));
+        let curve: Vec<cp::Row> = (0..=120)
+            .map(|i| {
+                let w = (lo.ln() + (hi.ln() - lo.ln()) * i as f64 / 120.0).exp();
+                cp::predict_row(scenario, w)
+            })
+            .collect();
+        supertwist_cli::chart::write_svg_and_png(
+            &cp::PredictionFigure {
+                scenario: &scenario.name,
+                curve: &curve,
+                rows: &rows,
+            },
+            &out,
+        )?;
+        println!(
+            "wrote {} (chatter_prediction.csv, chatter_prediction.svg, chatter_prediction.png)",
+            dir.display()
+        );
+    }
     Ok(())
 }
 
