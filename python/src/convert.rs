@@ -281,21 +281,16 @@ fn table_of(py: Python<'_>, d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml:
 fn value_of(py: Python<'_>, v: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
     use toml::Value;
     let bad = |what: String| {
-        scenario_error(
+        crate::errors::scenario_value_error(
             py,
-            &supertwist_sim::ScenarioError {
-                origin: DICT_ORIGIN.into(),
-                line: 0,
-                column: 0,
-                field: path.to_string(),
-                message: "this value has no TOML form".into(),
-                got: Some(what),
-                expected: Some(
-                    "a bool, an int, a float, a str, a list or a dict (leave a key out for its \
-                     default)"
-                        .into(),
-                ),
-            },
+            DICT_ORIGIN,
+            path,
+            "this value has no TOML form",
+            Some(&what),
+            Some(
+                "a bool, an int, a float, a str, a list or a dict (leave a key out for its \
+                 default)",
+            ),
         )
     };
     if v.cast::<PyBool>().is_ok() {

@@ -28,29 +28,63 @@ create_exception!(
 
 /// The `ScenarioError` of `e`, with its parts as attributes.
 pub fn scenario_error(py: Python<'_>, e: &supertwist_sim::ScenarioError) -> PyErr {
-    let err = ScenarioError::new_err(e.to_string());
-    let v = err.value(py);
-    let _ = v.setattr("origin", &*e.origin);
-    let _ = v.setattr("line", e.line);
-    let _ = v.setattr("column", e.column);
-    let _ = v.setattr("field", &e.field);
-    let _ = v.setattr("got", e.got.clone());
-    let _ = v.setattr("expected", e.expected.clone());
-    err
+    new_error(
+        py,
+        e.to_string(),
+        &e.origin,
+        (e.line, e.column),
+        &e.field,
+        e.got.as_deref(),
+        e.expected.as_deref(),
+    )
 }
 
-/// A `ScenarioError` with a message only (origin, field and location unknown).
+/// A `ScenarioError` found on the Python side (a dict value with no TOML form, an option of
+/// `Simulation`): no location, written as the sim crate writes its errors
+/// (``<origin>: field `<field>`: <message> (got <got>, expected <expected>)``).
+pub fn scenario_value_error(
+    py: Python<'_>,
+    origin: &str,
+    field: &str,
+    message: &str,
+    got: Option<&str>,
+    expected: Option<&str>,
+) -> PyErr {
+    let mut text = format!("{origin}: ");
+    if !field.is_empty() {
+        text.push_str(&format!("field `{field}`: "));
+    }
+    text.push_str(message);
+    match (got, expected) {
+        (Some(g), Some(e)) => text.push_str(&format!(" (got {g}, expected {e})")),
+        (Some(g), None) => text.push_str(&format!(" (got {g})")),
+        (None, Some(e)) => text.push_str(&format!(" (expected {e})")),
+        (None, None) => {}
+    }
+    new_error(py, text, origin, (0, 0), field, got, expected)
+}
+
+/// A `ScenarioError` with a message only (field and location unknown).
 pub fn scenario_message(py: Python<'_>, origin: &str, message: String) -> PyErr {
-    scenario_error(
-        py,
-        &supertwist_sim::ScenarioError {
-            origin: origin.into(),
-            line: 0,
-            column: 0,
-            field: String::new(),
-            message,
-            got: None,
-            expected: None,
-        },
-    )
+    scenario_value_error(py, origin, "", &message, None, None)
+}
+
+fn new_error(
+    py: Python<'_>,
+    text: String,
+    origin: &str,
+    (line, column): (u32, u32),
+    field: &str,
+    got: Option<&str>,
+    expected: Option<&str>,
+) -> PyErr {
+    let err = ScenarioError::new_err(text);
+    let v = err.value(py);
+    let _ = v.setattr("origin", origin);
+    let _ = v.setattr("line", line);
+    let _ = v.setattr("column", column);
+    let _ = v.setattr("field", field);
+    let _ = v.setattr("got", got);
+    let _ = v.setattr("expected", expected);
+    err
 }

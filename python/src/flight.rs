@@ -119,7 +119,8 @@ impl LogSink for Sinks<'_> {
 
 /// `summary.json` of the CLI for a run: the engine's result with the status as a name and a
 /// `failure` object, `log_rows`, `log_every`, the scenario's name and origin, `duration_s`,
-/// and the version (the CLI adds `plant_vs_nominal` and `total_wall_s`).
+/// the acceptance criteria of the metrics and the version (the CLI adds `plant_vs_nominal`
+/// and `total_wall_s`).
 pub fn summary(result: &RunResult, loaded: &Loaded, log_every: usize, log_rows: u64) -> Value {
     let mut v = serde_json::to_value(result).unwrap_or(Value::Null);
     if let Some(map) = v.as_object_mut() {
@@ -135,6 +136,10 @@ pub fn summary(result: &RunResult, loaded: &Loaded, log_every: usize, log_rows: 
         map.insert("scenario".into(), json!(loaded.scenario.name));
         map.insert("origin".into(), json!(loaded.origin));
         map.insert("duration_s".into(), json!(loaded.scenario.duration_s()));
+        map.insert(
+            "acceptance".into(),
+            json!(supertwist_sim::acceptance::criteria(&result.metrics)),
+        );
         map.insert(
             "supertwist_version".into(),
             json!(env!("CARGO_PKG_VERSION")),

@@ -404,18 +404,8 @@ impl PySimulation {
         let dt_ctrl = s.sim.dt_s * every as f64;
         let log = log_every.map(|n| ColumnLog::with_capacity(rows_of(s.steps(), n as usize)));
         let owned = Owned::new(s).map_err(|st| {
-            scenario_error(
-                py,
-                &supertwist_sim::ScenarioError {
-                    origin: loaded.origin.as_str().into(),
-                    line: 0,
-                    column: 0,
-                    field: String::new(),
-                    message: st.failure().map_or(String::new(), |f| f.1.to_string()),
-                    got: None,
-                    expected: None,
-                },
-            )
+            let cause = st.failure().map_or(String::new(), |f| f.1.to_string());
+            crate::errors::scenario_message(py, &loaded.origin, cause)
         })?;
         let estimate_buf = PyByteArray::new(py, &[0u8; 14 * 8]);
         let state_buf = PyByteArray::new(py, &[0u8; 17 * 8]);

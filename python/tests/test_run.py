@@ -30,7 +30,7 @@ def test_run_reproduces_the_cli_summary(cli, tmp_path, scenario):
     assert flight.switches == expected["switches"]
     assert flight.events == expected["events"]
     for key in ("steps", "end_time_s", "motor_force_limit_n", "wind_intervals", "scenario",
-                "origin", "duration_s", "records_dropped"):
+                "origin", "duration_s", "records_dropped", "acceptance"):
         assert flight.summary[key] == expected[key], key
     # The CLI's own keys on top of ours, and nothing else.
     assert set(expected) - set(flight.summary) == {"plant_vs_nominal", "total_wall_s"}
