@@ -779,7 +779,21 @@ impl<'a> Simulation<'a> {
             self.sensors
                 .estimate(t, self.plant.state(), &mut self.estimate);
         }
-        fill_row(&mut self.row, t, &self.plant, &self.telemetry, &self.wind);
+        let inputs = RowInputs {
+            estimate: &self.estimate,
+            sticks: self.inputs.as_ref().map(|i| i.sticks),
+            cmd: &self.cmd,
+            samples: self.sensors.samples(),
+        };
+        fill_row(
+            &mut self.row,
+            t,
+            &self.plant,
+            &self.telemetry,
+            &self.wind,
+            &inputs,
+            self.battery.as_ref(),
+        );
         self.metrics.observe(&self.row);
     }
 

@@ -869,9 +869,10 @@ impl LogRow {
     /// Calls `put` once per column of [`Self::CSV_HEADER`], in its order, with the column's
     /// value as a number: the mode as its [`FlightMode`] number (0 manual .. 3 autonomous), a
     /// flag as 0 or 1, NaN for a text it does not know. It walks the same fields as
-    /// [`Self::write_csv`], so it follows the columns whatever they are. Nothing is allocated.
+    /// [`Self::write_csv`], so it follows the columns whatever they are (the default
+    /// [`CsvLayout`]: the estimate and sensor groups are not included). Nothing is allocated.
     pub fn for_each_value(&self, mut put: impl FnMut(f64)) {
-        let _ = self.for_each_csv_field(|field| -> Result<(), ()> {
+        let _ = self.for_each_csv_field(CsvLayout::default(), |field| -> Result<(), ()> {
             match field {
                 Field::Num(v) => put(v),
                 Field::Text(t) => {
@@ -1121,7 +1122,10 @@ mod tests {
         let mut buf = Vec::new();
         LogRow::ZERO.write_csv(&mut buf).unwrap();
         let line = String::from_utf8(buf).unwrap();
-        let at = LogRow::CSV_HEADER.split(',').position(|c| c == "item").unwrap();
+        let at = LogRow::CSV_HEADER
+            .split(',')
+            .position(|c| c == "item")
+            .unwrap();
         let mut fields: Vec<&str> = line.trim_end().split(',').collect();
         fields[at] = "2.5";
         let bad = fields.join(",");
