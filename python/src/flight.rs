@@ -10,29 +10,39 @@ use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use serde_json::{json, Value};
-use supertwist_sim::log::CSV_COLUMNS;
-use supertwist_sim::{CsvSink, LogRow, LogSink, RunOptions, RunResult, SensorSuite};
+use supertwist_sim::{CsvLayout, CsvSink, LogRow, LogSink, RunOptions, RunResult, SensorSuite};
 
 use crate::convert::{load, Loaded};
 
-/// The log kept in memory, one column per log column (`LogRow::CSV_HEADER`), pre-sized.
+/// The log kept in memory, one column per column of its [`CsvLayout`] (the CLI's `log.csv`:
+/// `LogRow::CSV_HEADER`, then the estimate and sensor groups where the scenario has them),
+/// pre-sized.
 pub struct ColumnLog {
+    layout: CsvLayout,
     columns: Vec<Vec<f64>>,
 }
 
 impl ColumnLog {
-    /// A log with room for `rows` rows.
-    pub fn with_capacity(rows: usize) -> Self {
+    /// A log of `layout`'s columns with room for `rows` rows.
+    pub fn with_capacity(rows: usize, layout: CsvLayout) -> Self {
         Self {
-            columns: (0..CSV_COLUMNS).map(|_| Vec::with_capacity(rows)).collect(),
+            layout,
+            columns: (0..layout.columns())
+                .map(|_| Vec::with_capacity(rows))
+                .collect(),
         }
+    }
+
+    /// The column names, in order.
+    pub fn names(&self) -> Vec<String> {
+        self.layout.header().split(',').map(str::to_owned).collect()
     }
 
     /// Appends a row (no allocation below the capacity).
     pub fn push(&mut self, row: &LogRow) {
         let mut j = 0;
         let columns = &mut self.columns;
-        row.for_each_value(|v| {
+        row.for_each_value_in(self.layout, |v| {
             if let Some(c) = columns.get_mut(j) {
                 c.push(v);
             }
@@ -49,7 +59,7 @@ impl ColumnLog {
     /// reshaped to (columns, rows)).
     pub fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         let n = self.rows();
-        PyBytes::new_with(py, CSV_COLUMNS * n * 8, |buf| {
+        PyBytes::new_with(py, self.columns.len() * n * 8, |buf| {
             for (c, col) in self.columns.iter().enumerate() {
                 let out = &mut buf[c * n * 8..(c + 1) * n * 8];
                 for (o, v) in out.chunks_exact_mut(8).zip(col) {
@@ -162,7 +172,7 @@ fn io_error(path: &Path, e: std::io::Error) -> PyErr {
 }
 
 /// `_core.run(scenario, out=None, log_every=1)`: flies the scenario with its sensors (as
-/// `supertwist run`), the GIL released. Returns (summary JSON text, log bytes, rows).
+/// `supertwist run`), the GIL released. Returns (summary JSON text, log bytes, rows, column names).
 #[pyfunction]
 #[pyo3(signature = (scenario=None, *, out=None, log_every=1))]
 pub fn run<'py>(
@@ -170,7 +180,7 @@ pub fn run<'py>(
     scenario: Option<&Bound<'py, PyAny>>,
     out: Option<PathBuf>,
     log_every: i64,
-) -> PyResult<(String, Bound<'py, PyBytes>, usize)> {
+) -> PyResult<(String, Bound<'py, PyBytes>, usize, Vec<String>)> {
     if log_every < 1 {
         return Err(PyValueError::new_err(format!(
             "log_every must be at least 1 (every plant step), got {log_every}"
@@ -179,14 +189,15 @@ pub fn run<'py>(
     let log_every = log_every as usize;
     let loaded = load(py, scenario)?;
     let s = &loaded.scenario;
-    let mut log = ColumnLog::with_capacity(rows_of(s.steps(), log_every));
+    let layout = s.csv_layout();
+    let mut log = ColumnLog::with_capacity(rows_of(s.steps(), log_every), layout);
     let mut csv = match &out {
         None => None,
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
             let tmp = dir.join(".log.csv.tmp");
             let f = File::create(&tmp).map_err(|e| io_error(&tmp, e))?;
-            let sink = CsvSink::new(std::io::BufWriter::with_capacity(1 << 16, f))
+            let sink = CsvSink::with_layout(std::io::BufWriter::with_capacity(1 << 16, f), layout)
                 .map_err(|e| io_error(&tmp, e))?;
             Some(sink)
         }
@@ -230,5 +241,5 @@ pub fn run<'py>(
         write_atomic(dir, "summary.json", text.as_bytes())
             .map_err(|e| io_error(&dir.join("summary.json"), e))?;
     }
-    Ok((text, log.to_bytes(py)?, rows))
+    Ok((text, log.to_bytes(py)?, rows, log.names()))
 }

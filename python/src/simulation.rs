@@ -402,7 +402,8 @@ impl PySimulation {
         }
         let every = s.sim.controller_every.max(1);
         let dt_ctrl = s.sim.dt_s * every as f64;
-        let log = log_every.map(|n| ColumnLog::with_capacity(rows_of(s.steps(), n as usize)));
+        let log = log_every
+            .map(|n| ColumnLog::with_capacity(rows_of(s.steps(), n as usize), s.csv_layout()));
         let owned = Owned::new(s).map_err(|st| {
             let cause = st.failure().map_or(String::new(), |f| f.1.to_string());
             crate::errors::scenario_message(py, &loaded.origin, cause)
@@ -821,13 +822,13 @@ impl PySimulation {
             .collect())
     }
 
-    /// Ends the run where it stands: (summary JSON text, log bytes, rows) as `_core.run`
+    /// Ends the run where it stands: (summary JSON text, log bytes, rows, column names) as `_core.run`
     /// returns them (the log is empty without `log_every`). The simulation cannot step
     /// afterwards.
     fn finish<'py>(
         &mut self,
         py: Python<'py>,
-    ) -> PyResult<(String, Bound<'py, pyo3::types::PyBytes>, usize)> {
+    ) -> PyResult<(String, Bound<'py, pyo3::types::PyBytes>, usize, Vec<String>)> {
         if !self.last_logged {
             if let (Some(log), Some(sim)) = (self.log.as_mut(), self.owned.sim.as_ref()) {
                 log.push(sim.row());
@@ -843,11 +844,11 @@ impl PySimulation {
         let log = self
             .log
             .take()
-            .unwrap_or_else(|| ColumnLog::with_capacity(0));
+            .unwrap_or_else(|| ColumnLog::with_capacity(0, self.loaded.scenario.csv_layout()));
         let rows = log.rows();
         let s = summary(&result, &self.loaded, self.log_every as usize, rows as u64);
         self.result = Some(result);
         let text = serde_json::to_string_pretty(&s).unwrap_or_default();
-        Ok((text, log.to_bytes(py)?, rows))
+        Ok((text, log.to_bytes(py)?, rows, log.names()))
     }
 }

@@ -68,13 +68,13 @@ MODES = ("manual", "altitude", "gps_fixed", "autonomous")
 _FLAG_COLUMNS = frozenset({"saturated", "armed", "on_ground"})
 
 
-def _log_arrays(raw: bytes, rows: int) -> dict[str, np.ndarray]:
+def _log_arrays(raw: bytes, rows: int, columns: list[str]) -> dict[str, np.ndarray]:
     """The log's columns as numpy arrays: float64, the ``mode`` column as int8 (the mode's
     number, see MODES) and the 0/1 flags as bool. The float columns are read-only views of one
     buffer."""
-    a = np.frombuffer(raw, dtype=np.float64).reshape(len(LOG_COLUMNS), rows)
+    a = np.frombuffer(raw, dtype=np.float64).reshape(len(columns), rows)
     out: dict[str, np.ndarray] = {}
-    for i, name in enumerate(LOG_COLUMNS):
+    for i, name in enumerate(columns):
         col = a[i]
         if name == "mode":
             col = col.astype(np.int8)
@@ -97,14 +97,16 @@ class Flight:
         outcome: what the flight achieved: ``mission_complete``, ``landed``,
             ``items_reached``, ``items_total``, ``ended_airborne``.
         metrics: the run's metrics (``summary["metrics"]``; ``steps_per_s`` is wall-clock).
-        log: dict of numpy arrays, one per log column (``LOG_COLUMNS``, the columns of
-            ``log.csv``), every ``log_every``-th plant step and the last.
+        log: dict of numpy arrays, one per column of ``log.csv``, every ``log_every``-th
+            plant step and the last: ``LOG_COLUMNS``, then, where the controller's estimate
+            can differ from the truth (``[estimator] kind = "ekf"`` or a sensor model on),
+            the estimate (``est_x`` ...) and sensor (``gps_t`` ...) columns.
         switches, events: the run's mode switches and events, as in ``summary.json``.
     """
 
-    def __init__(self, summary_json: str, raw_log: bytes, rows: int):
+    def __init__(self, summary_json: str, raw_log: bytes, rows: int, columns: list[str]):
         self.summary: dict[str, Any] = json.loads(summary_json)
-        self.log: dict[str, np.ndarray] = _log_arrays(raw_log, rows)
+        self.log: dict[str, np.ndarray] = _log_arrays(raw_log, rows, columns)
         s = self.summary
         self.status: str = s["status"]
         f = s.get("failure")
@@ -154,9 +156,9 @@ def run(scenario: ScenarioLike = None, *, out: Optional[Union[str, os.PathLike]]
     Raises:
         ScenarioError: the scenario cannot be read or is not valid (the CLI's message).
     """
-    text, raw, rows = _core.run(scenario, out=None if out is None else os.fspath(out),
-                                log_every=log_every)
-    return Flight(text, raw, rows)
+    text, raw, rows, columns = _core.run(scenario, out=None if out is None else os.fspath(out),
+                                         log_every=log_every)
+    return Flight(text, raw, rows, columns)
 
 
 def _named(values: np.ndarray, groups) -> dict[str, Any]:
@@ -210,8 +212,8 @@ class Simulation(_core.Simulation):
     def finish(self) -> Flight:  # type: ignore[override]
         """Ends the run where it stands and returns its :class:`Flight` (the log holds the rows
         kept with ``log_every``; empty without it)."""
-        text, raw, rows = super().finish()
-        return Flight(text, raw, rows)
+        text, raw, rows, columns = super().finish()
+        return Flight(text, raw, rows, columns)
 
 
 class Campaign:

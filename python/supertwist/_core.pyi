@@ -69,8 +69,8 @@ def load_scenario(scenario: ScenarioLike = None) -> Scenario: ...
 def scenario_from_resolved(toml: str, origin: str, from_file: bool) -> Scenario: ...
 def run(
     scenario: ScenarioLike = None, *, out: Optional[str] = None, log_every: int = 1
-) -> tuple[str, bytes, int]:
-    """(summary.json text, log columns as f64 bytes, rows)."""
+) -> tuple[str, bytes, int, list[str]]:
+    """(summary.json text, log columns as f64 bytes, rows, column names)."""
 
 class Simulation:
     def __init__(
@@ -146,7 +146,7 @@ class Simulation:
     def events(self) -> list[tuple[float, str]]: ...
     @property
     def switches(self) -> list[tuple[float, str, str, str]]: ...
-    def finish(self) -> Any: ...
+    def finish(self) -> tuple[str, bytes, int, list[str]]: ...
 
 class Campaign:
     @property

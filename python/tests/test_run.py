@@ -36,16 +36,32 @@ def test_run_reproduces_the_cli_summary(cli, tmp_path, scenario):
     assert set(expected) - set(flight.summary) == {"plant_vs_nominal", "total_wall_s"}
 
 
+def _first_difference(a: bytes, b: bytes) -> str:
+    la, lb = a.decode().splitlines(), b.decode().splitlines()
+    for i, (x, y) in enumerate(zip(la, lb)):
+        if x != y:
+            return f"line {i + 1} differs:\n  python: {x[:300]}\n  cli:    {y[:300]}"
+    return f"python has {len(la)} lines, the CLI {len(lb)}"
+
+
 def test_the_log_is_the_cli_log_csv_as_arrays(cli, tmp_path):
     scenario = "scenarios/forest_fire_sensors.toml"
     cli("run", scenario, "--out", tmp_path / "cli", "-q", "--log-every", "100")
     flight = supertwist.run(scenario, out=tmp_path / "py", log_every=100)
     cli_csv = (tmp_path / "cli" / "log.csv").read_bytes()
-    assert (tmp_path / "py" / "log.csv").read_bytes() == cli_csv
+    py_csv = (tmp_path / "py" / "log.csv").read_bytes()
+    # Compared as a flag, with the first differing line as the message: pytest's own diff of
+    # two 1 MB strings takes many minutes.
+    same = py_csv == cli_csv
+    assert same, _first_difference(py_csv, cli_csv)
     assert ((tmp_path / "py" / "scenario.toml").read_text()
             == (tmp_path / "cli" / "scenario.toml").read_text())
     rows = list(csv.DictReader(cli_csv.decode().splitlines()))
-    assert list(flight.log) == list(supertwist.LOG_COLUMNS) == list(rows[0])
+    assert list(flight.log) == list(rows[0])
+    # The always-present columns, then the estimate and sensor groups of a filter flight.
+    n = len(supertwist.LOG_COLUMNS)
+    assert list(flight.log)[:n] == list(supertwist.LOG_COLUMNS)
+    assert {"est_x", "est_yaw", "gps_x", "baro_z", "accel_z"} <= set(list(flight.log)[n:])
     assert len(flight.log["t"]) == len(rows) == 801  # t = 0, 0.1, ..., 80 s
     for name, col in flight.log.items():
         assert isinstance(col, np.ndarray) and col.shape == (len(rows),), name

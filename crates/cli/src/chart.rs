@@ -62,7 +62,16 @@ pub fn render_svg(fig: &impl Figure) -> Result<String> {
         root.present()
             .map_err(|e| anyhow!("cannot finish {}.svg: {e}", fig.stem()))?;
     }
-    Ok(svg)
+    // Round joins: a polyline that turns back (min/max-decimated series) has no miter spikes.
+    Ok(svg.replace(
+        "<polyline fill=\"none\"",
+        "<polyline fill=\"none\" stroke-linejoin=\"round\"",
+    ))
+}
+
+/// Whether `DB` is plotters' SVG backend (figures draw long series differently for it).
+pub fn is_svg<DB: DrawingBackend>() -> bool {
+    std::any::type_name::<DB>().contains("SVGBackend")
 }
 
 /// Draws `fig` as a PNG file at `path` (the format is taken from the `.png` extension).

@@ -469,14 +469,20 @@ where
             ))?;
             legend.push(LegendEntry::new(&s.label, Mark::Dashed(s.color, 1)));
         } else {
-            // One path per segment, not one polyline: the min/max decimation turns back within
-            // each pixel column, and plotters' bitmap backend joins a thick polyline with
-            // unbounded miters, which at those reversals drew long spikes across the panel.
+            // The min/max decimation turns back within each pixel column. Plotters' bitmap
+            // backend joins a thick polyline with unbounded miters, which at those reversals
+            // drew long spikes across the panel, so the bitmap gets one path per segment. The
+            // SVG gets one polyline (a tenth of the bytes), with round joins
+            // ([`chart::render_svg`] sets them).
             let style = s.color.stroke_width(2);
-            chart.draw_series(
-                pts.windows(2)
-                    .map(|w| PathElement::new(vec![w[0], w[1]], style)),
-            )?;
+            if chart::is_svg::<DB>() {
+                chart.draw_series(LineSeries::new(pts.iter().copied(), style))?;
+            } else {
+                chart.draw_series(
+                    pts.windows(2)
+                        .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+                )?;
+            }
             legend.push(LegendEntry::new(&s.label, Mark::Line(s.color, 2)));
         }
     }

@@ -48,7 +48,7 @@ enum Command {
     /// figures and report.
     #[command(
         long_about = "Run a scenario and write, into the output directory:\n  \
-        log.csv        100 rows per simulated second (--log-every N: every N steps; --log-full: every step)\n  \
+        log.csv        50 rows per simulated second (--log-every N: every N steps; --log-full: every step)\n  \
         log.ulg        the same rows in PX4 ULog (Flight Review, PlotJuggler, pyulog), the \
         gains as parameters, mode changes and refusals as logged strings\n  \
         summary.json   status, steps, wall time, force limit, metrics, switches, events\n  \
@@ -281,12 +281,12 @@ struct RunCmd {
     #[arg(long, short, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Write one log.csv row every N plant steps (the last instant is always written).
-    /// Default: 100 Hz (every 10th 1 ms step). The figures, metrics and log.ulg do not
+    /// Default: 50 Hz (every 20th 1 ms step). The figures, metrics and log.ulg do not
     /// depend on it.
     #[arg(long, value_name = "N", conflicts_with = "log_full",
           value_parser = clap::value_parser!(u64).range(1..))]
     log_every: Option<u64>,
-    /// Write every plant step to log.csv (--log-every 1; about 54 MB for the 80 s mission).
+    /// Write every plant step to log.csv (--log-every 1; about 89 MB for the 80 s mission).
     #[arg(long)]
     log_full: bool,
     /// Write into a non-empty directory that supertwist did not create.
@@ -575,7 +575,7 @@ fn finish_flight(line: &str, completed: bool, mission_incomplete: bool) -> ExitC
 }
 
 fn cmd_run(c: RunCmd) -> Result<ExitCode> {
-    let mut loaded = load_scenario(c.scenario.as_deref())?;
+    let mut loaded = run::load_scenario_quietly(c.scenario.as_deref())?;
     let mut stop_when_landed = false;
     if let Some(m) = &c.mission {
         stop_when_landed = !run::file_sets_duration(&loaded);
@@ -584,13 +584,14 @@ fn cmd_run(c: RunCmd) -> Result<ExitCode> {
             run::fly_until_landed(&mut loaded);
         }
     }
+    run::warn_if_idle(&loaded);
     if let Some(v) = &c.variant {
         supertwist_cli::campaign::apply_variant(&mut loaded, v)?;
     }
     let log_every = match (c.log_full, c.log_every) {
         (true, _) => 1,
         (false, Some(n)) => usize::try_from(n).context("--log-every is too large")?,
-        // 100 Hz by default (`run::DEFAULT_LOG_RATE_HZ`); the ULog gets every step whatever
+        // 50 Hz by default (`run::DEFAULT_LOG_RATE_HZ`); the ULog gets every step whatever
         // the CSV's rate, and the figures their own copy.
         (false, None) => run::default_log_every(loaded.scenario.sim.dt_s),
     };

@@ -27,7 +27,6 @@ use serde_json::{json, Value};
 use std::io::{BufWriter, IsTerminal};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
-use supertwist_sim::scenario::sensors::EstimatorKind;
 use supertwist_sim::{
     CsvLayout, CsvSink, LogRow, LogSink, RunOptions, RunResult, Scenario, FOREST_FIRE_TOML,
 };
@@ -43,9 +42,25 @@ pub struct LoadedScenario {
     pub origin: String,
 }
 
-/// Loads `path`, or the built-in forest-fire mission when `None`. Errors name the file, line,
-/// column and field (the sim crate's [`supertwist_sim::ScenarioError`]).
+/// Loads `path`, or the built-in forest-fire mission when `None`, and warns on stderr when the
+/// scenario flies nothing ([`Scenario::idle_warning`]). Errors name the file, line, column and
+/// field (the sim crate's [`supertwist_sim::ScenarioError`]).
 pub fn load_scenario(path: Option<&Path>) -> Result<LoadedScenario> {
+    let loaded = load_scenario_quietly(path)?;
+    warn_if_idle(&loaded);
+    Ok(loaded)
+}
+
+/// The warning of [`load_scenario`], for a caller that changes the scenario first (`run
+/// --mission` gives a mission to a scenario that has none).
+pub fn warn_if_idle(loaded: &LoadedScenario) {
+    if let Some(w) = loaded.scenario.idle_warning() {
+        eprintln!("supertwist: warning: {w}");
+    }
+}
+
+/// [`load_scenario`] without its warning.
+pub fn load_scenario_quietly(path: Option<&Path>) -> Result<LoadedScenario> {
     match path {
         None => Ok(LoadedScenario {
             scenario: Scenario::forest_fire(),
@@ -54,9 +69,6 @@ pub fn load_scenario(path: Option<&Path>) -> Result<LoadedScenario> {
         }),
         Some(p) => {
             let scenario = Scenario::from_file(p).map_err(anyhow::Error::new)?;
-            if let Some(w) = scenario.idle_warning() {
-                eprintln!("supertwist: warning: {w}");
-            }
             // Parsed above, so the file is readable UTF-8 within the size limit.
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("cannot read {}", p.display()))?;
@@ -86,11 +98,12 @@ pub fn apply_mission_file(loaded: &mut LoadedScenario, path: &Path) -> Result<()
 }
 
 /// The default rate of `log.csv`, Hz (the ULog gets every step, decimated per topic by its own
-/// rates): 100 Hz resolves
-/// the attitude loop (time constant 67 ms) and keeps the 80 s mission's log near 5 MB (54 MB
-/// at every 1 ms step). The figures come from the in-memory copy ([`crate::tee`]), not from
-/// this log.
-pub const DEFAULT_LOG_RATE_HZ: f64 = 100.0;
+/// rates): 50 Hz, PX4's default logging rate of the local position, resolves the attitude
+/// loop (time constant 67 ms: 3 rows) and keeps the 80 s mission's log near 4.5 MB (89 MB at
+/// every 1 ms step with all 72 columns), so that the default run writes less than 15 MB in
+/// all. The figures and metrics come from every step (the in-memory copy, [`crate::tee`]),
+/// not from this log.
+pub const DEFAULT_LOG_RATE_HZ: f64 = 50.0;
 
 /// The `--log-every` of [`DEFAULT_LOG_RATE_HZ`] for plant step `dt_s` (s): at least 1.
 pub fn default_log_every(dt_s: f64) -> usize {
@@ -133,17 +146,13 @@ pub fn fly_until_landed(loaded: &mut LoadedScenario) {
 /// Whether the controller's estimate can differ from the truth in `scenario`: the navigation
 /// filter runs, or a sensor model is on.
 pub fn estimate_differs(scenario: &Scenario) -> bool {
-    scenario.estimator.kind == EstimatorKind::Ekf || !scenario.sensors.is_perfect()
+    scenario.estimate_differs()
 }
 
 /// The columns of `log.csv` for `scenario`: the estimate and sensor columns only where the
 /// estimate can differ from the truth ([`estimate_differs`]).
 pub fn csv_layout(scenario: &Scenario) -> CsvLayout {
-    let differs = estimate_differs(scenario);
-    CsvLayout {
-        estimate: differs,
-        sensors: differs,
-    }
+    scenario.csv_layout()
 }
 
 /// What the ULog sink needs of `scenario`: home, the controller's nominal parameters, gravity,

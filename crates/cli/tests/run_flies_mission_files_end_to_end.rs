@@ -2,7 +2,8 @@
 //! null params) and a `QGC WPL 110` file with CRLF line endings, given with `--mission` or as
 //! the scenario's `[mission] file` (relative to the scenario file). The vehicle reaches every
 //! item (take-off, two waypoints, return to launch), lands at home and disarms, and the scenario
-//! as run holds the file's home and its items in local coordinates.
+//! as run holds the file's home and its items in local coordinates. A scenario without a mission
+//! of its own gets no "flies nothing" warning when `--mission` gives it one.
 
 mod common;
 use common::*;
@@ -16,7 +17,7 @@ use supertwist_sim::{LogRow, Scenario};
 const SCENARIO: &str = r#"
 name = "square"
 [sim]
-duration_s = 45.0
+duration_s = 60.0  # the return climbs to RTL_RETURN_ALT (10 m) first, as PX4 does
 initial_mode = "autonomous"
 "#;
 
@@ -93,7 +94,9 @@ fn fly_with_run_mission(name: &str, file: &std::path::Path) {
     let dir = scratch(name);
     write(&dir, "s.toml", SCENARIO);
     let file = file.to_str().unwrap();
-    supertwist_ok(&dir, &["run", "s.toml", "--mission", file, "--out", "o"]);
+    let (_, err) = supertwist_ok(&dir, &["run", "s.toml", "--mission", file, "--out", "o"]);
+    // The scenario has no mission of its own; --mission gives it one, so nothing is idle.
+    assert!(!err.contains("warning"), "{err}");
     check_flight(&dir.join("o"));
     std::fs::remove_dir_all(&dir).unwrap();
 }

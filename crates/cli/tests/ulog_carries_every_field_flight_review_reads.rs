@@ -548,8 +548,9 @@ impl Log {
     }
 
     /// (csv row, ulog sample index) of the samples of `topic` that have a `log.csv` row at
-    /// their timestamp (log.csv is at 100 Hz, the ULog at its per-topic rates); at least a
-    /// fifth of the samples must have one (every sample of a topic at 100 Hz or slower).
+    /// their timestamp (log.csv is at 50 Hz, the ULog at its per-topic rates); at least a
+    /// fifth of the samples must have one (every sample of a topic at 50 Hz or slower, every
+    /// fifth of one at 250 Hz).
     fn matched<'a>(&self, topic: &str, rows: &'a HashMap<u64, LogRow>) -> Vec<(&'a LogRow, usize)> {
         let ts = self.series(topic, "timestamp");
         let m: Vec<(&LogRow, usize)> = ts

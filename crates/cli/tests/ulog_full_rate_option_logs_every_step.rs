@@ -59,10 +59,10 @@ fn full_rate_logs_every_topic_at_every_step() {
     let default = samples_per_topic(&std::fs::read(dir.join("d/log.ulg")).unwrap());
     assert_eq!(default["vehicle_attitude"], 301);
     assert_eq!(default["vehicle_gps_position"], 31);
-    // log.csv keeps its own rate (100 Hz) in both.
+    // log.csv keeps its own rate (50 Hz) in both.
     for d in ["d", "f"] {
         let csv = std::fs::read_to_string(dir.join(d).join("log.csv")).unwrap();
-        assert_eq!(csv.lines().count(), 1 + 301, "{d}/log.csv");
+        assert_eq!(csv.lines().count(), 1 + 151, "{d}/log.csv");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

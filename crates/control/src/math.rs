@@ -15,9 +15,37 @@ pub const PI: Real = core::f64::consts::PI;
 pub const PI: Real = core::f32::consts::PI;
 
 /// Square root.
+///
+/// On an ARM core with a single-precision FPU (Cortex-M4F/M7, the `f32` build) this is one
+/// `VSQRT.F32`: `libm` 0.2 has no ARM hardware path and computes `sqrtf` in software, hundreds
+/// of instructions. Both are IEEE 754 correctly rounded, so the result is the same bit for bit
+/// as `libm`'s (and as the host's `sqrtss`).
 #[inline]
 pub fn sqrt(x: Real) -> Real {
-    L::sqrt(x)
+    #[cfg(all(feature = "f32", target_arch = "arm", target_abi = "eabihf"))]
+    {
+        let r: u32;
+        // SAFETY: s0 is saved and restored around its use; VSQRT.F32 touches no memory and no
+        // flags. (Rust's `sreg` operand class needs the `vfp2` feature, which the single-precision
+        // FPU of thumbv7em-none-eabihf does not declare, so the value travels in a core register.)
+        unsafe {
+            core::arch::asm!(
+                "vpush {{s0}}",
+                "vmov s0, {x}",
+                "vsqrt.f32 s0, s0",
+                "vmov {r}, s0",
+                "vpop {{s0}}",
+                x = in(reg) x.to_bits(),
+                r = lateout(reg) r,
+                options(pure, readonly, preserves_flags)
+            );
+        }
+        f32::from_bits(r)
+    }
+    #[cfg(not(all(feature = "f32", target_arch = "arm", target_abi = "eabihf")))]
+    {
+        L::sqrt(x)
+    }
 }
 /// Sine.
 #[inline]

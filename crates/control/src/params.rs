@@ -152,6 +152,12 @@ pub struct Limits {
     /// Smallest value allowed for cos φ cos θ when dividing by it (eq. 18, 20). Default
     /// cos(60°)² = 0.25.
     pub min_tilt_cos: Real,
+    /// Return altitude of a return-to-launch, m above home (PX4 `RTL_RETURN_ALT`): a vehicle
+    /// lower than this first climbs to it over where it is, then flies home and lands; one
+    /// already higher flies home at its altitude. Default 10 m, a documented choice for this
+    /// simulator's 5 m missions (PX4 ships 60 m for fields with trees and buildings). 0: no
+    /// climb.
+    pub rtl_return_alt_m: Real,
 }
 
 impl Default for Limits {
@@ -175,6 +181,7 @@ impl Limits {
             land_speed_mps: 0.7,
             acceptance_radius_m: 0.3,
             min_tilt_cos: 0.25,
+            rtl_return_alt_m: 10.0,
         }
     };
 }
@@ -504,6 +511,7 @@ impl Limits {
         c.positive("takeoff_speed_mps", None, self.takeoff_speed_mps, "m/s")?;
         c.positive("land_speed_mps", None, self.land_speed_mps, "m/s")?;
         c.positive("acceptance_radius_m", None, self.acceptance_radius_m, "m")?;
+        c.non_negative("rtl_return_alt_m", None, self.rtl_return_alt_m, "m")?;
         let m = self.min_tilt_cos;
         c.check(
             m.is_finite() && m > 0.0 && m <= 1.0,

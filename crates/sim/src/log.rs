@@ -871,8 +871,13 @@ impl LogRow {
     /// flag as 0 or 1, NaN for a text it does not know. It walks the same fields as
     /// [`Self::write_csv`], so it follows the columns whatever they are (the default
     /// [`CsvLayout`]: the estimate and sensor groups are not included). Nothing is allocated.
-    pub fn for_each_value(&self, mut put: impl FnMut(f64)) {
-        let _ = self.for_each_csv_field(CsvLayout::default(), |field| -> Result<(), ()> {
+    pub fn for_each_value(&self, put: impl FnMut(f64)) {
+        self.for_each_value_in(CsvLayout::default(), put);
+    }
+
+    /// [`Self::for_each_value`] over the columns of `layout` (its [`CsvLayout::header`]).
+    pub fn for_each_value_in(&self, layout: CsvLayout, mut put: impl FnMut(f64)) {
+        let _ = self.for_each_csv_field(layout, |field| -> Result<(), ()> {
             match field {
                 Field::Num(v) => put(v),
                 Field::Text(t) => {
@@ -1020,6 +1025,11 @@ mod tests {
         assert_eq!(at("mode"), 2.0);
         assert_eq!(at("armed"), 1.0);
         assert_eq!(at("on_ground"), 0.0);
+        for layout in CsvLayout::ALL {
+            let mut n = 0;
+            row.for_each_value_in(layout, |_| n += 1);
+            assert_eq!(n, layout.columns(), "{layout:?}");
+        }
     }
 
     #[test]

@@ -7,8 +7,8 @@ use core::mem::MaybeUninit;
 use core::sync::atomic::{compiler_fence, Ordering};
 
 use supertwist_control::{
-    Controller, ControllerConfig, Estimate, FlightMode, Inputs, ItemKind, MissionError,
-    MissionItem, Sticks, Vec3, YawSetting,
+    AttitudeLaw, Controller, ControllerConfig, Estimate, FlightMode, Inputs, ItemKind,
+    MissionError, MissionItem, Sticks, Vec3, YawSetting,
 };
 use supertwist_pil_proto::{config_index as ci, step_flags, MissionItemWire, StepIn, StepOut};
 
@@ -89,6 +89,14 @@ pub fn controller_config(v: &[f32; supertwist_pil_proto::CONFIG_FLOATS]) -> Cont
     l.land_speed_mps = v[p + 8];
     l.acceptance_radius_m = v[p + 9];
     l.min_tilt_cos = v[p + 10];
+    l.rtl_return_alt_m = v[ci::RTL_RETURN_ALT];
+    cfg.attitude_law = if v[ci::ATTITUDE_LAW] == 0.0 {
+        AttitudeLaw::Paper
+    } else {
+        AttitudeLaw::ActuatorAware
+    };
+    cfg.vehicle.motor_natural_freq = v[ci::MOTOR];
+    cfg.vehicle.motor_damping = v[ci::MOTOR + 1];
     cfg
 }
 

@@ -137,7 +137,7 @@ impl AckCode {
 }
 
 /// Number of `f32` in a `Config` payload.
-pub const CONFIG_FLOATS: usize = 55;
+pub const CONFIG_FLOATS: usize = 59;
 
 /// Where each configuration value sits in the `Config` payload (index into the `f32` list).
 /// Field names are the control crate's `ControllerConfig` (`vehicle`, `gains`, `limits`).
@@ -159,6 +159,13 @@ pub mod config_index {
     /// throttle_deadzone, cruise_speed_mps, accel_max_mps2, takeoff_speed_mps, land_speed_mps,
     /// acceptance_radius_m, min_tilt_cos (11 values).
     pub const LIMITS: usize = 44;
+    /// `limits.rtl_return_alt_m`.
+    pub const RTL_RETURN_ALT: usize = 55;
+    /// `attitude_law`: 0 paper, 1 actuator aware.
+    pub const ATTITUDE_LAW: usize = 56;
+    /// `vehicle.motor_natural_freq`, `vehicle.motor_damping` (the nominal motor model of the
+    /// actuator-aware law; 2 values).
+    pub const MOTOR: usize = 57;
 }
 
 /// A mission item on the wire (payload of [`Msg::MissionItem`], 35 bytes):

@@ -166,6 +166,12 @@ pub const PARAMS: &[ParamSpec] = &[
         1.0,
         "waypoint acceptance radius, m"
     ),
+    limit!(
+        "RTL_RETURN_ALT",
+        rtl_return_alt_m,
+        1.0,
+        "return-to-launch altitude above home, m (a lower vehicle climbs to it first)"
+    ),
     // The PID law ([controller.pid], used with law = "pid"), under PX4's own names and units.
     pid!("MPC_XY_P", xy_p, "PID: horizontal position P gain, (m/s)/m"),
     pid!("MPC_Z_P", z_p, "PID: vertical position P gain, (m/s)/m"),

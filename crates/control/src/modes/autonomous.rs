@@ -231,6 +231,24 @@ impl Autonomous {
                 self.ground_z = gz;
                 let end = Vec3::new(gx, gy, from.z);
                 let dxy = math::sqrt((gx - from.x) * (gx - from.x) + (gy - from.y) * (gy - from.y));
+                let ret_alt = lim.rtl_return_alt_m;
+                if item.kind == ItemKind::ReturnToLaunch
+                    && dxy > Self::radius(&item, input)
+                    && from.z < ret_alt - Self::radius(&item, input)
+                {
+                    // PX4's RTL: climb to the return altitude over where it is, then go home.
+                    self.climb_first = true;
+                    self.leg = Line::new(
+                        from,
+                        Vec3::new(from.x, from.y, ret_alt),
+                        lim.takeoff_speed_mps,
+                        a,
+                    );
+                    self.target = self.leg.end_point();
+                    self.phase = Phase::Leg;
+                    self.plan_yaw(YawSetting::Hold, Vec3::zeros());
+                    return;
+                }
                 if dxy <= Self::radius(&item, input) {
                     self.plan_yaw(item.yaw, Vec3::zeros());
                     self.start_descent(from);

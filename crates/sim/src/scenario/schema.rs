@@ -244,6 +244,23 @@ impl Scenario {
         self.sim.duration_s
     }
 
+    /// Whether the controller's estimate can differ from the truth: the navigation filter runs
+    /// (`[estimator] kind = "ekf"`), or a sensor model is on.
+    pub fn estimate_differs(&self) -> bool {
+        self.estimator.kind == crate::scenario::sensors::EstimatorKind::Ekf
+            || !self.sensors.is_perfect()
+    }
+
+    /// The columns of `log.csv` for this scenario: the estimate and sensor groups only where
+    /// the estimate can differ from the truth ([`Self::estimate_differs`]).
+    pub fn csv_layout(&self) -> crate::log::CsvLayout {
+        let differs = self.estimate_differs();
+        crate::log::CsvLayout {
+            estimate: differs,
+            sensors: differs,
+        }
+    }
+
     /// Number of plant steps of the run, ⌈duration / dt⌉ (with a 10⁻⁶ tolerance on rounding).
     pub fn steps(&self) -> u64 {
         (self.sim.duration_s / self.sim.dt_s - 1e-6).ceil().max(0.0) as u64
