@@ -70,7 +70,8 @@ def test_the_log_is_the_cli_log_csv_as_arrays(cli, tmp_path):
         elif col.dtype == bool:
             assert col.tolist() == [r[name] == "1" for r in rows], name
         else:
-            assert col.tolist() == [float(r[name]) for r in rows], name
+            # Exact equality, NaN equal to NaN (a sensor column before its first sample).
+            np.testing.assert_array_equal(col, np.array([float(r[name]) for r in rows]), name)
     summary = json.loads((tmp_path / "py" / "summary.json").read_text())
     assert summary["log_rows"] == 801 and summary["log_every"] == 100
 

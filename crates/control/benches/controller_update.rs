@@ -37,10 +37,17 @@ fn run(bencher: Bencher, mode: FlightMode) {
 }
 
 fn run_law(bencher: Bencher, mode: FlightMode, law: supertwist_control::ControlLaw) {
-    let cfg = ControllerConfig {
-        law,
-        ..ControllerConfig::default()
-    };
+    run_config(
+        bencher,
+        mode,
+        ControllerConfig {
+            law,
+            ..ControllerConfig::default()
+        },
+    );
+}
+
+fn run_config(bencher: Bencher, mode: FlightMode, cfg: ControllerConfig) {
     let mut ctl = Controller::new(cfg, mode);
     let items: Vec<MissionItem> = (0..MAX_MISSION_ITEMS)
         .map(|i| {
@@ -79,6 +86,20 @@ fn run_law(bencher: Bencher, mode: FlightMode, law: supertwist_control::ControlL
 #[divan::bench(sample_count = 200, sample_size = 1000)]
 fn autonomous(bencher: Bencher) {
     run(bencher, FlightMode::Autonomous);
+}
+
+/// The autonomous update with the paper's explicit attitude STA (`AttitudeLaw::Paper`), against
+/// which the default actuator-aware law's cost is judged.
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn autonomous_paper_attitude_law(bencher: Bencher) {
+    run_config(
+        bencher,
+        FlightMode::Autonomous,
+        ControllerConfig {
+            attitude_law: supertwist_control::AttitudeLaw::Paper,
+            ..ControllerConfig::default()
+        },
+    );
 }
 
 #[divan::bench(sample_count = 200, sample_size = 1000)]

@@ -125,6 +125,27 @@ impl Controller {
         }
     }
 
+    /// Puts the controller back into the state [`Controller::new`]`(config, initial_mode)`
+    /// builds, in place: each part is reset where it lies and the mission storage is emptied,
+    /// not rebuilt, so no temporary of the controller's size goes on the stack. For a flight
+    /// build whose controller is a `static` (built by the `const fn` [`Controller::new`]) and
+    /// gets its configuration at run time.
+    pub fn init(&mut self, config: ControllerConfig, initial_mode: FlightMode) {
+        self.configured = false;
+        self.armed = false;
+        self.fresh = true;
+        self.pending_activation = false;
+        self.just_disarmed = false;
+        self.manager = ModeManager::new(initial_mode);
+        self.modes = Modes::new();
+        self.mission.clear();
+        self.stack = ControlStack::UNCONFIGURED;
+        self.last_setpoint = Setpoint::level(0.0);
+        self.last_good = Estimate::AT_REST;
+        self.last_rotor = [0.0; 4];
+        self.config = config;
+    }
+
     /// The configuration in use.
     pub fn config(&self) -> &ControllerConfig {
         &self.config
@@ -455,6 +476,47 @@ mod tests {
             assert!(ca.rotor_speed_cmd.iter().all(|w| *w > 0.0));
         }
         assert_eq!(a.telemetry(), b.telemetry());
+    }
+
+    /// `init` in place gives the controller that `new` builds, whatever flew before: the same
+    /// commands and telemetry afterwards.
+    #[test]
+    fn init_in_place_is_new() {
+        let inputs = |k: usize| Inputs {
+            estimate: Estimate {
+                position: Vec3::new(0.0, 0.0, 2.0),
+                euler: Vec3::new(0.01 * libm::sin(k as f64 * 0.05) as Real, 0.0, 0.0),
+                ..Estimate::AT_REST
+            },
+            sticks: Sticks::default(),
+            mode_request: None,
+            dt: 0.001,
+        };
+        let mut used = Controller::new(ControllerConfig::default(), FlightMode::Autonomous);
+        let mission = [crate::MissionItem::waypoint(
+            5.0,
+            0.0,
+            3.0,
+            crate::YawSetting::Hold,
+        )];
+        used.set_mission(&mission).unwrap();
+        used.arm();
+        for k in 0..300 {
+            used.update(&inputs(k));
+        }
+        used.init(ControllerConfig::default(), FlightMode::Altitude);
+        assert!(used.mission().is_empty() && !used.is_armed());
+        let mut fresh = Controller::new(ControllerConfig::default(), FlightMode::Altitude);
+        used.arm();
+        fresh.arm();
+        for k in 0..200 {
+            assert_eq!(
+                used.update(&inputs(k)),
+                fresh.update(&inputs(k)),
+                "step {k}"
+            );
+        }
+        assert_eq!(used.telemetry(), fresh.telemetry());
     }
 
     #[test]

@@ -140,6 +140,11 @@ impl MissionStore {
         Ok(())
     }
 
+    /// Empties the mission (the storage stays where it is).
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
     /// The stored items.
     pub fn items(&self) -> &[MissionItem] {
         &self.items[..self.len]

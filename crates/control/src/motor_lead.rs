@@ -144,12 +144,70 @@ impl AttitudeLaw {
     }
 }
 
-/// The state of the motor lead: the filter F's output y and rate ẏ per rotor (rad/s, rad/s²).
+/// The state of the motor lead: the filter F's output y and rate ẏ per rotor (rad/s, rad/s²),
+/// and the step's coefficients, computed once per (dt, ω_n, ζ).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotorLead {
     y: [Real; 4],
     y_dot: [Real; 4],
     valid: bool,
+    coef: LeadCoefficients,
+}
+
+/// The lead's step as a linear map, for one (dt, ω_n, ζ): the trapezoidal step of F,
+/// x⁺ = Q x + R u with x = (y, ẏ), and the output L u = o_y y + o_yd ẏ + o_u u.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LeadCoefficients {
+    /// (dt s, ω_n rad/s, ζ) these were computed for; NaN before the first step.
+    key: [Real; 3],
+    q: [[Real; 2]; 2],
+    r: [Real; 2],
+    o_y: Real,
+    o_yd: Real,
+    o_u: Real,
+}
+
+impl LeadCoefficients {
+    const UNSET: LeadCoefficients = LeadCoefficients {
+        key: [Real::NAN; 3],
+        q: [[0.0; 2]; 2],
+        r: [0.0; 2],
+        o_y: 0.0,
+        o_yd: 0.0,
+        o_u: 0.0,
+    };
+
+    /// The coefficients for step `h` (s; valid) and the nominal motor ω_n `wn` (rad/s,
+    /// positive), damping `zeta`.
+    ///
+    /// F is y'' = ω_f² (u − y) − 2 ω_f y', x' = M x + N u with M = [[0, 1], [−ω_f², −2ω_f]],
+    /// N = (0, ω_f²). Its trapezoidal step with u held: x⁺ = P (I + h/2 M) x + P h N u, with
+    /// P = (I − h/2 M)⁻¹ = [[1 + hω_f, h/2], [−h/2 ω_f², 1]] / (1 + hω_f/2)². The output
+    /// y + c1 y' + c2 y'' (c1 = 2ζ/ω_n, c2 = 1/ω_n²) with y'' from F.
+    fn new(h: Real, wn: Real, zeta: Real) -> Self {
+        let wf = LEAD_BANDWIDTH_RATIO * wn;
+        let wf2 = wf * wf;
+        let inv = 1.0 / ((1.0 + 0.5 * h * wf) * (1.0 + 0.5 * h * wf));
+        let p = [
+            [(1.0 + h * wf) * inv, 0.5 * h * inv],
+            [-0.5 * h * wf2 * inv, inv],
+        ];
+        // I + h/2 M.
+        let e = [[1.0, 0.5 * h], [-0.5 * h * wf2, 1.0 - h * wf]];
+        let q = core::array::from_fn(|i| {
+            core::array::from_fn(|j| p[i][0] * e[0][j] + p[i][1] * e[1][j])
+        });
+        let c1 = 2.0 * zeta / wn;
+        let c2 = 1.0 / (wn * wn);
+        LeadCoefficients {
+            key: [h, wn, zeta],
+            q,
+            r: [p[0][1] * h * wf2, p[1][1] * h * wf2],
+            o_y: 1.0 - c2 * wf2,
+            o_yd: c1 - 2.0 * c2 * wf,
+            o_u: c2 * wf2,
+        }
+    }
 }
 
 impl Default for MotorLead {
@@ -164,11 +222,14 @@ impl MotorLead {
         y: [0.0; 4],
         y_dot: [0.0; 4],
         valid: false,
+        coef: LeadCoefficients::UNSET,
     };
 
     /// Forgets the state: the next step starts at its command.
     pub fn reset(&mut self) {
-        *self = Self::NEW;
+        self.y = [0.0; 4];
+        self.y_dot = [0.0; 4];
+        self.valid = false;
     }
 
     /// One step: the rotor-speed commands (rad/s) to send for the mixer's `desired` (rad/s),
@@ -176,53 +237,58 @@ impl MotorLead {
     /// positive and finite advances nothing; non-finite commands or a non-positive nominal ω_n
     /// restart the lead at `desired`.
     pub fn step(&mut self, p: &NominalParams, desired: [Real; 4], dt: Real) -> [Real; 4] {
-        let led = self.step_unclamped(p, desired, dt);
-        if !desired.iter().all(|w| w.is_finite()) {
+        let finite = desired.iter().all(|w| w.is_finite());
+        let led = self.lead(p, desired, finite, dt);
+        if !finite {
             return led; // a restart at the command: nothing to clamp it against
         }
+        // Finite numbers only here, so `a < b ? a : b` is min (one MINSD) without the NaN
+        // handling of `Real::min`.
+        let min = |a: Real, b: Real| if a < b { a } else { b };
+        let max = |a: Real, b: Real| if a > b { a } else { b };
+        let lim = LEAD_CORRECTION_LIMIT;
         core::array::from_fn(|i| {
-            let lim = LEAD_CORRECTION_LIMIT;
-            let w = desired[i] + (led[i] - desired[i]).max(-lim).min(lim);
-            w.max(p.omega_min).min(p.omega_max)
+            let w = desired[i] + min(max(led[i] - desired[i], -lim), lim);
+            min(max(w, p.omega_min), p.omega_max)
         })
     }
 
     /// [`Self::step`] without the clamp to the rotor-speed range: L applied to any four
     /// signals (the stack leads U2..U4 with it, before the mixer).
     pub fn step_unclamped(&mut self, p: &NominalParams, desired: [Real; 4], dt: Real) -> [Real; 4] {
+        self.lead(p, desired, desired.iter().all(|w| w.is_finite()), dt)
+    }
+
+    /// [`Self::step_unclamped`], told whether `desired` is finite.
+    #[inline]
+    fn lead(&mut self, p: &NominalParams, desired: [Real; 4], finite: bool, dt: Real) -> [Real; 4] {
         let wn = p.motor_natural_freq;
-        let usable = wn.is_finite()
-            && wn > 0.0
-            && p.motor_damping.is_finite()
-            && desired.iter().all(|w| w.is_finite());
+        let zeta = p.motor_damping;
+        let usable = finite && wn.is_finite() && wn > 0.0 && zeta.is_finite();
         if !usable || !self.valid {
-            *self = MotorLead {
-                y: desired,
-                y_dot: [0.0; 4],
-                valid: usable,
-            };
+            self.y = desired;
+            self.y_dot = [0.0; 4];
+            self.valid = usable;
             return desired;
         }
-        let wf = LEAD_BANDWIDTH_RATIO * wn;
         if valid_dt(dt) {
-            // Trapezoidal step of y'' = wf² (u − y) − 2 wf y'.
-            let h = dt;
-            let det = (1.0 + 0.5 * h * wf) * (1.0 + 0.5 * h * wf);
-            for ((y, y_dot), &u) in self.y.iter_mut().zip(&mut self.y_dot).zip(&desired) {
-                let r1 = *y + 0.5 * h * *y_dot;
-                let r2 = -0.5 * h * wf * wf * *y + (1.0 - h * wf) * *y_dot + h * wf * wf * u;
-                *y = (r1 * (1.0 + h * wf) + r2 * 0.5 * h) / det;
-                *y_dot = (-0.5 * h * wf * wf * r1 + r2) / det;
+            let c = &mut self.coef;
+            if c.key[0] != dt || c.key[1] != wn || c.key[2] != zeta {
+                *c = LeadCoefficients::new(dt, wn, zeta);
             }
+            let (q, r) = (c.q, c.r);
+            for i in 0..4 {
+                let (y0, yd0, u) = (self.y[i], self.y_dot[i], desired[i]);
+                self.y[i] = q[0][0] * y0 + q[0][1] * yd0 + r[0] * u;
+                self.y_dot[i] = q[1][0] * y0 + q[1][1] * yd0 + r[1] * u;
+            }
+        } else if self.coef.key[1] != wn || self.coef.key[2] != zeta {
+            // No step, but the output needs the coefficients of this motor: any valid dt.
+            self.coef = LeadCoefficients::new(1e-3, wn, zeta);
         }
-        let c1 = 2.0 * p.motor_damping / wn;
-        let c2 = 1.0 / (wn * wn);
+        let c = &self.coef;
         // L ω_d from the state at the end of the step (module docs: why not its middle).
-        core::array::from_fn(|i| {
-            let (y, y_dot) = (self.y[i], self.y_dot[i]);
-            let y_ddot = wf * wf * (desired[i] - y) - 2.0 * wf * y_dot;
-            y + c1 * y_dot + c2 * y_ddot
-        })
+        core::array::from_fn(|i| c.o_y * self.y[i] + c.o_yd * self.y_dot[i] + c.o_u * desired[i])
     }
 }
 

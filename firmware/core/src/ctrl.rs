@@ -3,7 +3,6 @@
 //! Kept in one small module so that changes of the controller's API touch only this file.
 
 use core::hint::black_box;
-use core::mem::MaybeUninit;
 use core::sync::atomic::{compiler_fence, Ordering};
 
 use supertwist_control::{
@@ -17,24 +16,22 @@ use crate::Platform;
 /// The controller type the device runs.
 pub type Ctrl = Controller;
 
-/// Builds the controller in `slot` from the `Config` payload's values and initial mode.
-///
-/// `core::ptr::write(slot, Controller::new(..))`: the control crate has no in-place constructor
-/// yet, so whether the ~25 KB value is built directly in the static or on the stack and copied
-/// depends on the optimiser. The device measures the stack this takes
+/// The controller as the `static` holds it before `Start`: built at compile time
+/// (`Controller::new` is a `const fn`), so that it is never built on the stack.
+pub const UNBUILT: Ctrl = Controller::new(ControllerConfig::DEFAULT, FlightMode::Manual);
+
+/// Re-initialises the controller in place (`Controller::init`) with the `Config` payload's
+/// values and initial mode. The device measures the stack this takes
 /// (`Stats::construct_stack_bytes`).
 pub fn build<'a>(
-    slot: &'a mut MaybeUninit<Ctrl>,
+    c: &'a mut Ctrl,
     config: &[f32; supertwist_pil_proto::CONFIG_FLOATS],
     initial_mode: u8,
 ) -> &'a mut Ctrl {
     let cfg = controller_config(config);
     let mode = FlightMode::from_number(initial_mode).unwrap_or(FlightMode::Manual);
-    // SAFETY: `slot` is valid for writes of one `Controller`; nothing was there to drop.
-    unsafe {
-        core::ptr::write(slot.as_mut_ptr(), Controller::new(cfg, mode));
-        slot.assume_init_mut()
-    }
+    c.init(cfg, mode);
+    c
 }
 
 /// Loads the mission and arms, as the simulator does at t = 0. The error is the index of the

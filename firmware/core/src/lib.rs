@@ -41,10 +41,11 @@ pub trait Platform {
     fn calibrate(&mut self) -> (u32, u32);
 }
 
-/// The controller and the mission buffer, as one static that is built in place (the controller
-/// alone is ~25 KB: too large to build on a small stack and move).
+/// The controller and the mission buffer, as one static. The controller (13 KB in f32) is built
+/// at compile time by the control crate's `const fn Controller::new` and re-initialised in place
+/// at `Start` (`Controller::init`), so it never goes through the stack.
 pub struct Storage {
-    controller: MaybeUninit<ctrl::Ctrl>,
+    controller: ctrl::Ctrl,
     mission: [MaybeUninit<MissionItem>; MAX_MISSION_ITEMS],
 }
 
@@ -52,7 +53,7 @@ impl Storage {
     /// Empty storage, for a `static`.
     pub const fn new() -> Self {
         Storage {
-            controller: MaybeUninit::uninit(),
+            controller: ctrl::UNBUILT,
             mission: [const { MaybeUninit::uninit() }; MAX_MISSION_ITEMS],
         }
     }
@@ -193,8 +194,8 @@ impl<P: Platform> Device<P> {
                 let Some(step) = StepIn::read(payload) else {
                     return self.ack(AckCode::BadFrame, 0, out);
                 };
-                // SAFETY: built at `Start`, which is the only way into `Flying`.
-                let c = unsafe { self.storage.controller.assume_init_mut() };
+                // Configured at `Start`, which is the only way into `Flying`.
+                let c = &mut self.storage.controller;
                 let mut reply = ctrl::update(c, &step, &mut self.platform);
                 reply.ticks &= P::TICK_MASK;
                 self.stats.updates = self.stats.updates.wrapping_add(1);
