@@ -277,10 +277,10 @@ impl MotorLead {
                 *c = LeadCoefficients::new(dt, wn, zeta);
             }
             let (q, r) = (c.q, c.r);
-            for i in 0..4 {
-                let (y0, yd0, u) = (self.y[i], self.y_dot[i], desired[i]);
-                self.y[i] = q[0][0] * y0 + q[0][1] * yd0 + r[0] * u;
-                self.y_dot[i] = q[1][0] * y0 + q[1][1] * yd0 + r[1] * u;
+            for ((y, y_dot), &u) in self.y.iter_mut().zip(&mut self.y_dot).zip(&desired) {
+                let (y0, yd0) = (*y, *y_dot);
+                *y = q[0][0] * y0 + q[0][1] * yd0 + r[0] * u;
+                *y_dot = q[1][0] * y0 + q[1][1] * yd0 + r[1] * u;
             }
         } else if self.coef.key[1] != wn || self.coef.key[2] != zeta {
             // No step, but the output needs the coefficients of this motor: any valid dt.
