@@ -35,15 +35,59 @@ use anyhow::{bail, Context, Result};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use supertwist_control::ControlLaw;
+use supertwist_control::{AttitudeLaw, ControlLaw};
 use supertwist_sim::campaign::{self, CampaignInfo, Quiet, RunRecord, Shard};
 use supertwist_sim::{LogRow, LogSink, RunResult, Scenario};
+
+/// A law `compare` flies: the controller's law (`[controller] law`) and, for the STA, its
+/// attitude law (`[controller] attitude_law`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Law {
+    /// `[controller] law`.
+    pub control: ControlLaw,
+    /// `[controller] attitude_law` (the PID does not use it: it keeps the scenario's).
+    pub attitude: Option<AttitudeLaw>,
+}
+
+impl Law {
+    /// The paper's STA with the default (actuator-aware) attitude law.
+    pub const STA: Law = Law {
+        control: ControlLaw::Sta,
+        attitude: Some(AttitudeLaw::ActuatorAware),
+    };
+    /// The paper's STA with its explicit attitude law, eq. (17) as printed.
+    pub const STA_PAPER: Law = Law {
+        control: ControlLaw::Sta,
+        attitude: Some(AttitudeLaw::Paper),
+    };
+    /// The PX4-style cascaded PID.
+    pub const PID: Law = Law {
+        control: ControlLaw::Pid,
+        attitude: None,
+    };
+    /// Every law, in the order of `--laws`' help.
+    pub const ALL: [Law; 3] = [Law::STA, Law::STA_PAPER, Law::PID];
+
+    /// The `--laws` spelling: `sta`, `sta_paper` or `pid`.
+    pub fn name(self) -> &'static str {
+        match (self.control, self.attitude) {
+            (ControlLaw::Pid, _) => "pid",
+            (_, Some(AttitudeLaw::Paper)) => "sta_paper",
+            _ => "sta",
+        }
+    }
+
+    /// The law of a `--laws` name.
+    pub fn from_name(name: &str) -> Option<Law> {
+        Law::ALL.into_iter().find(|l| l.name() == name)
+    }
+}
 
 /// Options of `supertwist compare`.
 #[derive(Clone, Debug)]
 pub struct CompareArgs {
     /// The laws, in order (at least one, no repeats).
-    pub laws: Vec<ControlLaw>,
+    pub laws: Vec<Law>,
     /// Campaign runs per law; `None`: single flights only.
     pub runs: Option<u64>,
     /// Campaign seed S; `None`: the scenario's `campaign.seed`.
@@ -57,11 +101,11 @@ pub struct CompareArgs {
 }
 
 /// Parses `--laws sta,pid`: known names, at least one, no repeats.
-pub fn parse_laws(s: &str) -> Result<Vec<ControlLaw>, String> {
+pub fn parse_laws(s: &str) -> Result<Vec<Law>, String> {
     let mut laws = Vec::new();
     for name in s.split(',').map(str::trim) {
-        let law = ControlLaw::from_name(name).ok_or_else(|| {
-            let known: Vec<&str> = ControlLaw::ALL.iter().map(|l| l.name()).collect();
+        let law = Law::from_name(name).ok_or_else(|| {
+            let known: Vec<&str> = Law::ALL.iter().map(|l| l.name()).collect();
             format!("unknown law `{name}`, expected one of {}", known.join(", "))
         })?;
         if laws.contains(&law) {
@@ -79,7 +123,7 @@ const FIGURE_EVERY: u64 = 10;
 #[derive(Debug)]
 pub struct Flight {
     /// The law flown.
-    pub law: ControlLaw,
+    pub law: Law,
     /// The engine's result (status, outcome, metrics).
     pub result: RunResult,
     /// Every [`FIGURE_EVERY`]-th log row, for the figures.
@@ -110,16 +154,19 @@ impl LogSink for EffortSink {
     }
 }
 
-/// `scenario` with its controller law set to `law`.
-pub fn with_law(scenario: &Scenario, law: ControlLaw) -> Scenario {
+/// `scenario` with its controller law (and, for the STA, its attitude law) set to `law`.
+pub fn with_law(scenario: &Scenario, law: Law) -> Scenario {
     let mut s = scenario.clone();
-    s.controller.law = law;
+    s.controller.law = law.control;
+    if let Some(a) = law.attitude {
+        s.controller.attitude_law = a;
+    }
     s
 }
 
 /// Flies `scenario` once under `law` (with its sensor suite), every plant step logged to the
 /// effort integral, every [`FIGURE_EVERY`]-th kept.
-pub fn fly(scenario: &Scenario, law: ControlLaw) -> Flight {
+pub fn fly(scenario: &Scenario, law: Law) -> Flight {
     let s = with_law(scenario, law);
     let mut sink = EffortSink {
         n: 0,
@@ -149,7 +196,7 @@ pub fn fly(scenario: &Scenario, law: ControlLaw) -> Flight {
 #[derive(Debug)]
 pub struct LawCampaign {
     /// The law.
-    pub law: ControlLaw,
+    pub law: Law,
     /// Sampled column names.
     pub columns: Vec<String>,
     /// One record per run, by index.
@@ -163,7 +210,7 @@ pub struct LawCampaign {
 pub fn campaigns(
     scenario: &Scenario,
     origin: Option<String>,
-    laws: &[ControlLaw],
+    laws: &[Law],
     seed: u64,
     runs: u64,
     jobs: usize,
@@ -410,7 +457,7 @@ pub fn fmt_value(v: Option<f64>) -> String {
 }
 
 /// The table as aligned text for the terminal.
-pub fn table_text(laws: &[ControlLaw], rows: &[TableRow]) -> String {
+pub fn table_text(laws: &[Law], rows: &[TableRow]) -> String {
     let w0 = rows
         .iter()
         .map(|r| r.label.chars().count())
@@ -434,7 +481,7 @@ pub fn table_text(laws: &[ControlLaw], rows: &[TableRow]) -> String {
 }
 
 /// `compare.csv`: `metric,unit_and_meaning,<law>...`, values in shortest round-trip form.
-pub fn table_csv(laws: &[ControlLaw], rows: &[TableRow]) -> String {
+pub fn table_csv(laws: &[Law], rows: &[TableRow]) -> String {
     let mut w = csv::WriterBuilder::new()
         .terminator(csv::Terminator::Any(b'\n'))
         .from_writer(Vec::new());
@@ -658,7 +705,7 @@ pub fn compare(
 
 fn report_html(
     scenario: &Scenario,
-    laws: &[ControlLaw],
+    laws: &[Law],
     rows: &[TableRow],
     figs: &[(String, String)],
     doc: &Value,
@@ -730,13 +777,17 @@ mod tests {
 
     #[test]
     fn laws_are_parsed_and_bad_ones_named() {
+        assert_eq!(parse_laws("sta,pid").unwrap(), vec![Law::STA, Law::PID]);
+        assert_eq!(parse_laws(" pid ").unwrap(), vec![Law::PID]);
         assert_eq!(
-            parse_laws("sta,pid").unwrap(),
-            vec![ControlLaw::Sta, ControlLaw::Pid]
+            parse_laws("sta_paper,sta").unwrap(),
+            vec![Law::STA_PAPER, Law::STA]
         );
-        assert_eq!(parse_laws(" pid ").unwrap(), vec![ControlLaw::Pid]);
         let e = parse_laws("sta,lqr").unwrap_err();
-        assert!(e.contains("`lqr`") && e.contains("sta, pid"), "{e}");
+        assert!(
+            e.contains("`lqr`") && e.contains("sta, sta_paper, pid"),
+            "{e}"
+        );
         assert!(parse_laws("pid,pid").unwrap_err().contains("twice"));
     }
 

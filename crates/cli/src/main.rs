@@ -151,7 +151,7 @@ enum Command {
     /// with --runs N, also the same campaign draws per law (paired runs).
     #[command(
         long_about = "Fly a scenario (default: the built-in forest-fire mission) once per \
-        control law, with only [controller] law changed, and write into the output directory \
+        control law, with only [controller] law (and for sta_paper attitude_law) changed, and write into the output directory \
         (default out/<name>-compare/):\n  \
         compare.json      per law the flight's metrics and, with --runs, its campaign summary; \
         the pairing\n  \
@@ -171,10 +171,12 @@ enum Command {
 struct CompareCmd {
     /// Scenario file (TOML). Default: the built-in forest-fire mission.
     scenario: Option<PathBuf>,
-    /// The control laws to compare, comma-separated, in order.
+    /// The control laws to compare, comma-separated, in order: `sta` (the paper's STA with the
+    /// default actuator-aware attitude law), `sta_paper` (the STA with the paper's explicit
+    /// attitude law, eq. 17 as printed), `pid` (PX4-style cascaded PID).
     #[arg(long, value_name = "LAW,..", default_value = "sta,pid",
           value_parser = supertwist_cli::compare::parse_laws)]
-    laws: std::vec::Vec<supertwist_control::ControlLaw>,
+    laws: std::vec::Vec<supertwist_cli::compare::Law>,
     /// Also run N campaign variants per law (the scenario's [campaign] section), paired.
     #[arg(long, short = 'n', value_name = "N",
           value_parser = clap::value_parser!(u64).range(1..=supertwist_sim::campaign::MAX_RUNS))]

@@ -8,7 +8,6 @@ mod common;
 use common::*;
 
 use supertwist_cli::compare::{self, check_pairing};
-use supertwist_control::ControlLaw;
 use supertwist_sim::Scenario;
 
 const SMALL: &str = r#"
@@ -35,7 +34,7 @@ gust_speed_mps = { uniform = [0.0, 3.0] }
 #[test]
 fn campaign_runs_are_paired_and_reproducible() {
     let s = Scenario::from_toml_str(SMALL, "small.toml").expect("the scenario parses");
-    let laws = [ControlLaw::Sta, ControlLaw::Pid];
+    let laws = [compare::Law::STA, compare::Law::PID];
     let one = compare::campaigns(&s, None, &laws, 3, 6, 1).unwrap();
     let two = compare::campaigns(&s, None, &laws, 3, 6, 2).unwrap();
     assert_eq!(one.len(), 2);

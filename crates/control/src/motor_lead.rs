@@ -12,24 +12,36 @@
 //! Each rotor's speed command ω_d from the mixer goes through
 //!
 //! ```text
-//! L(s) = (s²/ω_n² + 2ζ s/ω_n + 1) · ω_f² / (s + ω_f)²,    ω_f = r ω_n
+//! L(s) = (s²/ω_n² + 2ζ s/ω_n + 1) · ω_f³ / (s + ω_f)³,    ω_f = r ω_n
 //! ```
 //!
 //! with the controller's nominal ω_n, ζ ([`crate::NominalParams::motor_natural_freq`],
 //! [`crate::NominalParams::motor_damping`]) and r = [`LEAD_BANDWIDTH_RATIO`]. With a motor that
-//! matches the nominal, actual speed = ω_f²/(s + ω_f)² ω_d: the STA sees a critically damped
+//! matches the nominal, actual speed = ω_f³/(s + ω_f)³ ω_d: the STA sees a critically damped
 //! actuator r times faster than the motor. L has unit DC gain, so steady states, the anti-windup
 //! (which reads the mixer's saturation of ω_d) and the bumpless preloads are those of the paper's
 //! law; the STA, its surfaces, gains and robustness argument are unchanged (the lead only
-//! shortens the actuator in front of it). The lead's output is clamped to [ω_min, ω_max].
+//! shortens the actuator in front of it). The lead's correction is limited (# Limits) and its
+//! output clamped to [ω_min, ω_max].
 //!
-//! The filter ω_f²/(s + ω_f)² is integrated by the trapezoidal rule (A-stable: any dt), holding
-//! ω_d over the step; L ω_d is read from its state and its second derivative at the end of the
-//! step. Held over the next step, that command lags the continuous inversion by about h, so a
-//! matched motor follows the filter's step only to ~85 % at first and then creeps in with the
-//! motor's own time constant. Reading the state at the middle of the step inverts a step
-//! more exactly, but measured on the mission it chattered more at matched motors (U2, U3 HF RMS
-//! 0.0052 N m at r = 5, 0.0049 at r = 6, against 0.0038 below), so the end of the step is kept.
+//! The filter ω_f³/(s + ω_f)³ is integrated by the trapezoidal rule (A-stable: any dt), holding
+//! ω_d over the step, with its coefficients computed once per (dt, ω_n, ζ); L ω_d is read from its
+//! state (y, ẏ, ÿ) at the end of the step.
+//!
+//! # Why third order
+//! The first version used ω_f²/(s + ω_f)²: L was then biproper, with a high-frequency gain r² =
+//! 25 that passes measurement noise straight to the rotors. On the ideal-sensor mission it left
+//! less of the cycle (hover U2/U3 0.0038 N m, rotors 0.53 rad/s; 25/25: 0.0087 N m), but on the
+//! sensor-noise campaign (`scenarios/forest_fire_campaign.toml`: attitude noise up to 0.002 rad,
+//! GPS up to 0.1 m, motors ±20 % off the nominal; `supertwist compare ... --laws
+//! sta,sta_paper,pid --runs 200`) 6 of 200 runs crashed and 5 flew away (paper law: 1 flyaway),
+//! success 58.5 % against 72 %, 95th percentile of the largest error 4.1 m against 0.56 m. The
+//! noise drove the lead into its correction limit, the roll loop lost authority and its
+//! integral wound up into slow oscillations of 0.3 rad. With ω_f³/(s + ω_f)³, L is strictly
+//! proper and its gain falls above ω_f: the same campaign has no failed run, success 66.5 %,
+//! 95th percentile 0.59 m. Tried and worse: a second-order filter with the correction limited
+//! to 15 or 25 rad/s (67 %, 63 %, and the 25/50 case above 0.3°), r = 3 (70 %, 25/50 at 0.2°),
+//! a third-order filter with r = 6.5 or 8 (62 %, 62.5 %, 95th percentiles 1.3 m and 3.4 m).
 //!
 //! # Why this candidate, and r = 5
 //! The limit cycle comes from the actuator's phase lag, so the remedy is to take the lag out of
@@ -38,59 +50,43 @@
 //! generalized STA's linear term k₁σ cannot remove a cycle whose harmonic balance is set by the
 //! |σ|^½ term's describing-function gain, which grows without bound as the amplitude shrinks,
 //! unless k₁ alone destabilises the linear loop. A lead built from the nominal model needs no
-//! rotor-speed measurement, keeps the paper's law as it is, and costs 4 second-order filters.
+//! rotor-speed measurement, keeps the paper's law as it is, and costs 4 small filters.
 //!
-//! r trades the residual cycle (smaller with a larger r) against robustness to a motor slower
-//! than the nominal (the lead's high-frequency gain r² is the cost). Forest-fire mission, hover
-//! 33–37.5 s, HF RMS about a centred 0.25 s moving average (largest of roll/pitch, of U2/U3, of
-//! the four rotors):
+//! Forest-fire mission, hover 33–37.5 s, HF RMS about a centred 0.25 s moving average (largest of
+//! roll/pitch, of U2/U3, of the four rotors):
 //!
 //! | plant ω_n / nominal ω_n (rad/s) | law | roll, pitch (°) | U2, U3 (N m) | rotor (rad/s) |
 //! |---|---|---|---|---|
 //! | 50 / 50  | paper | 0.29   | 0.050  | 7.3  |
-//! | 50 / 50  | r = 4 | 0.0027 | 0.0051 | 0.77 |
-//! | 50 / 50  | r = 5 | 0.0026 | 0.0038 | 0.54 |
-//! | 50 / 50  | r = 6 | 0.0028 | 0.0028 | 0.37 |
-//! | 25 / 25  | paper | 2.7    | 0.10   | 13.6 |
-//! | 25 / 25  | r = 4 | 0.014  | 0.012  | 1.7  |
-//! | 25 / 25  | r = 5 | 0.0067 | 0.0090 | 1.3  |
-//! | 25 / 25  | r = 6 | 0.0039 | 0.0063 | 0.88 |
-//! | 25 / 50  | r = 4 | 0.097  | 0.026  | 2.2  |
-//! | 25 / 50  | r = 5 | 0.16   | 0.031  | 2.8  |
-//! | 25 / 50  | r = 6 | 0.42   | 0.047  | 4.8  |
+//! | 50 / 50  | third order, r = 5 (default) | 0.0056 | 0.0083 | 1.7 |
+//! | 50 / 50  | third order, r = 6.5 | 0.0029 | 0.0065 | 1.4 |
+//! | 50 / 50  | second order, r = 5 | 0.0025 | 0.0038 | 0.53 |
+//! | 25 / 25  | paper | 2.7    | 0.10   | 13.7 |
+//! | 25 / 25  | third order, r = 5 (default) | 0.048 | 0.020 | 3.4 |
+//! | 25 / 25  | second order, r = 5 | 0.0066 | 0.0088 | 1.2 |
+//! | 25 / 50  | third order, r = 5 (default) | 0.028 | 0.014 | 1.2 |
+//! | 25 / 50  | second order, r = 5 | 0.16   | 0.031  | 2.8 |
 //!
-//! r = 5 is the one that meets every target of issue 10 (matched: ≤ 0.02°, ≤ 0.005 N m,
-//! ≤ 1 rad/s at 50 rad/s; ≤ 0.1° and ≤ 0.01 N m at 25 rad/s; a 2× slower motor than the
-//! nominal: ≤ 0.3°).
+//! r = 5 keeps ω_f under a quarter of the 1 kHz control rate's Nyquist frequency at the default
+//! ω_n, and was the most robust on the campaign. Against issue 10's targets it meets the
+//! attitude ones (≤ 0.02° at 50 rad/s, ≤ 0.1° at 25, ≤ 0.3° with a 2× model error) but not the
+//! torque and rotor ones at 50 rad/s (≤ 0.005 N m, ≤ 1 rad/s) nor the torque at 25 (≤ 0.01
+//! N m): the second-order lead met those and was not robust to sensor noise.
 //!
 //! # Limits
-//! A motor much *faster* than the nominal is over-led: the actuator the STA sees then has a
-//! high-frequency gain up to r² = 25. At 2× (plant 100, nominal 50) the attitude stays quiet
-//! (0.003°) but the rotors chatter at 3.5 rad/s; at 20× (plant 1000, nominal 50) the forest-fire
-//! mission crashes. Set the nominal to the motors' measured response, or fly
-//! [`AttitudeLaw::Paper`] on a vehicle whose motors are not characterised.
+//! A motor much *faster* than the nominal is over-led. Set the nominal to the motors' measured
+//! response, or fly [`AttitudeLaw::Paper`] on a vehicle whose motors are not characterised.
+//! ω_f must also stay well below the control rate's Nyquist frequency π/h (3142 rad/s at 1 ms):
+//! for motors much faster than 100 rad/s fly [`AttitudeLaw::Paper`], whose residual cycle is
+//! then small anyway (0.002° at 1000 rad/s).
 //!
-//! ω_f = 5 ω_n must also stay well below the control rate's Nyquist frequency π/h (3142 rad/s
-//! at 1 ms): with a matched ω_n = 100 rad/s (ω_f = 500) the hover is at 0.003°, 0.0014 N m,
-//! 0.17 rad/s, but with a matched ω_n = 1000 rad/s (ω_f = 5000) the discrete lead amplifies the
-//! 1 kHz chattering and the rotors swing at 283 rad/s HF RMS (0.21° of roll). No cap on ω_f is
-//! applied yet: for motors that fast, fly [`AttitudeLaw::Paper`].
-//!
-//! A command step of Δ moves the lead's output by up to r²Δ = 25Δ. Unbounded, that put aggressive
-//! manoeuvres against the rotor limits, past the mixer's priority (the clamp after the mixer is
-//! not its desaturation): 2 of 16 runs of the random-switching campaign
-//! (`random_switching_campaign_is_stable`) flipped over. So the lead's correction, L ω_d − ω_d,
-//! is limited to ±[`LEAD_CORRECTION_LIMIT`] (40 rad/s) per rotor: the limit cycle it removes
-//! swings the rotors by ±10 rad/s at ω_n = 50 rad/s (±20 at 25), well inside, while a large step
-//! gets no more than 40 rad/s of lead. With it, 200 random-switching runs of that campaign
-//! (`supertwist campaign`, seed 7) have no crash, as with the paper's law, and the hover figures
-//! above hold (50/50: 0.0025°, 0.0038 N m, 0.53 rad/s; 25/25: 0.0073°, 0.0087 N m; 25/50:
-//! 0.16°). Leading the torques U2..U4 before the mixer instead (so that the mixer's priority
-//! acts on the led commands) was tried and is worse: 9 of the same 16 runs crashed.
-//!
-//! A motor 20× faster than the nominal (1000 against 50 rad/s) is over-led: the rotors then
-//! chatter at the correction limit and the landing is not detected. Set the nominal to the
-//! motors' measured response, or fly [`AttitudeLaw::Paper`].
+//! A large command step moves the lead's output far beyond the step. Unbounded, that put
+//! aggressive manoeuvres against the rotor limits, past the mixer's priority (the clamp after
+//! the mixer is not its desaturation), and some random-switching runs flipped over. So the
+//! lead's correction, L ω_d − ω_d, is limited to ±[`LEAD_CORRECTION_LIMIT`] (40 rad/s) per
+//! rotor, well outside the ±10 rad/s swing of the cycle it removes at ω_n = 50 rad/s. Leading
+//! the torques U2..U4 before the mixer instead (so that the mixer's priority acts on the led
+//! commands) was tried and is worse.
 //!
 //! # The default
 //! [`AttitudeLaw::ActuatorAware`] is the default: it is what makes the paper's claim of
@@ -99,15 +95,15 @@
 
 use crate::{math::valid_dt, params::NominalParams, Real};
 
-/// Ratio r = ω_f/ω_n of the bandwidth of the filter that makes the motor inversion proper to the
-/// nominal motor's natural frequency. Documented choice: 5, measured (module docs): 250 rad/s at
-/// the default ω_n = 50 rad/s, under a quarter of the 1 kHz control rate's Nyquist frequency
-/// (π/h = 3142 rad/s), so the trapezoidal filter's frequency warping stays small.
+/// Ratio r = ω_f/ω_n of the bandwidth of the filter that makes the motor inversion strictly
+/// proper to the nominal motor's natural frequency. Documented choice: 5, measured (module docs):
+/// 250 rad/s at the default ω_n = 50 rad/s, under a quarter of the 1 kHz control rate's Nyquist
+/// frequency (π/h = 3142 rad/s), so the trapezoidal filter's frequency warping stays small.
 pub const LEAD_BANDWIDTH_RATIO: Real = 5.0;
 
 /// Largest correction L ω_d − ω_d the lead adds to a rotor-speed command, rad/s. Documented
 /// choice (module docs, # Limits): 4× the ±10 rad/s rotor swing of the limit cycle it removes
-/// at the default ω_n; 20 and 80 measured the same on the hover and the campaign.
+/// at the default ω_n.
 pub const LEAD_CORRECTION_LIMIT: Real = 40.0;
 
 /// Which attitude law the stack runs (`[controller] attitude_law` in a scenario).
@@ -144,68 +140,67 @@ impl AttitudeLaw {
     }
 }
 
-/// The state of the motor lead: the filter F's output y and rate ẏ per rotor (rad/s, rad/s²),
-/// and the step's coefficients, computed once per (dt, ω_n, ζ).
+/// The state of the motor lead: the filter F's output y and its first two derivatives per rotor
+/// (rad/s, rad/s², rad/s³), and the step's coefficients, computed once per (dt, ω_n, ζ).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotorLead {
-    y: [Real; 4],
-    y_dot: [Real; 4],
+    x: [[Real; 3]; 4],
     valid: bool,
     coef: LeadCoefficients,
 }
 
 /// The lead's step as a linear map, for one (dt, ω_n, ζ): the trapezoidal step of F,
-/// x⁺ = Q x + R u with x = (y, ẏ), and the output L u = o_y y + o_yd ẏ + o_u u.
+/// x⁺ = Q x + R u with x = (y, ẏ, ÿ), and the output L u = o · x.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct LeadCoefficients {
     /// (dt s, ω_n rad/s, ζ) these were computed for; NaN before the first step.
     key: [Real; 3],
-    q: [[Real; 2]; 2],
-    r: [Real; 2],
-    o_y: Real,
-    o_yd: Real,
-    o_u: Real,
+    q: [[Real; 3]; 3],
+    r: [Real; 3],
+    o: [Real; 3],
 }
 
 impl LeadCoefficients {
     const UNSET: LeadCoefficients = LeadCoefficients {
         key: [Real::NAN; 3],
-        q: [[0.0; 2]; 2],
-        r: [0.0; 2],
-        o_y: 0.0,
-        o_yd: 0.0,
-        o_u: 0.0,
+        q: [[0.0; 3]; 3],
+        r: [0.0; 3],
+        o: [0.0; 3],
     };
 
     /// The coefficients for step `h` (s; valid) and the nominal motor ω_n `wn` (rad/s,
     /// positive), damping `zeta`.
     ///
-    /// F is y'' = ω_f² (u − y) − 2 ω_f y', x' = M x + N u with M = [[0, 1], [−ω_f², −2ω_f]],
-    /// N = (0, ω_f²). Its trapezoidal step with u held: x⁺ = P (I + h/2 M) x + P h N u, with
-    /// P = (I − h/2 M)⁻¹ = [[1 + hω_f, h/2], [−h/2 ω_f², 1]] / (1 + hω_f/2)². The output
-    /// y + c1 y' + c2 y'' (c1 = 2ζ/ω_n, c2 = 1/ω_n²) with y'' from F.
+    /// F = ω_f³/(s + ω_f)³ is x' = A x + B u with A the companion matrix of (s + ω_f)³ and
+    /// B = (0, 0, ω_f³). Its trapezoidal step with u held: x⁺ = P (I + h/2 A) x + P h B u with
+    /// P = (I − h/2 A)⁻¹ (invertible for every h > 0: A's eigenvalues are −ω_f). The output is
+    /// the motor inverse applied to F's output: y + (2ζ/ω_n) ẏ + ÿ/ω_n².
     fn new(h: Real, wn: Real, zeta: Real) -> Self {
+        use nalgebra::{Matrix3, Vector3};
         let wf = LEAD_BANDWIDTH_RATIO * wn;
-        let wf2 = wf * wf;
-        let inv = 1.0 / ((1.0 + 0.5 * h * wf) * (1.0 + 0.5 * h * wf));
-        let p = [
-            [(1.0 + h * wf) * inv, 0.5 * h * inv],
-            [-0.5 * h * wf2 * inv, inv],
-        ];
-        // I + h/2 M.
-        let e = [[1.0, 0.5 * h], [-0.5 * h * wf2, 1.0 - h * wf]];
-        let q = core::array::from_fn(|i| {
-            core::array::from_fn(|j| p[i][0] * e[0][j] + p[i][1] * e[1][j])
-        });
-        let c1 = 2.0 * zeta / wn;
-        let c2 = 1.0 / (wn * wn);
+        let a = Matrix3::new(
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            -wf * wf * wf,
+            -3.0 * wf * wf,
+            -3.0 * wf,
+        );
+        let b = Vector3::new(0.0, 0.0, wf * wf * wf);
+        let i = Matrix3::identity();
+        let p = (i - a * (0.5 * h))
+            .try_inverse()
+            .unwrap_or_else(Matrix3::zeros);
+        let q = p * (i + a * (0.5 * h));
+        let r = p * b * h;
         LeadCoefficients {
             key: [h, wn, zeta],
-            q,
-            r: [p[0][1] * h * wf2, p[1][1] * h * wf2],
-            o_y: 1.0 - c2 * wf2,
-            o_yd: c1 - 2.0 * c2 * wf,
-            o_u: c2 * wf2,
+            q: core::array::from_fn(|row| core::array::from_fn(|col| q[(row, col)])),
+            r: [r[0], r[1], r[2]],
+            o: [1.0, 2.0 * zeta / wn, 1.0 / (wn * wn)],
         }
     }
 }
@@ -219,16 +214,14 @@ impl Default for MotorLead {
 impl MotorLead {
     /// A lead at rest: its first step starts it at the given command (output = command).
     pub const NEW: MotorLead = MotorLead {
-        y: [0.0; 4],
-        y_dot: [0.0; 4],
+        x: [[0.0; 3]; 4],
         valid: false,
         coef: LeadCoefficients::UNSET,
     };
 
     /// Forgets the state: the next step starts at its command.
     pub fn reset(&mut self) {
-        self.y = [0.0; 4];
-        self.y_dot = [0.0; 4];
+        self.x = [[0.0; 3]; 4];
         self.valid = false;
     }
 
@@ -254,7 +247,7 @@ impl MotorLead {
     }
 
     /// [`Self::step`] without the clamp to the rotor-speed range: L applied to any four
-    /// signals (the stack leads U2..U4 with it, before the mixer).
+    /// signals.
     pub fn step_unclamped(&mut self, p: &NominalParams, desired: [Real; 4], dt: Real) -> [Real; 4] {
         self.lead(p, desired, desired.iter().all(|w| w.is_finite()), dt)
     }
@@ -266,8 +259,7 @@ impl MotorLead {
         let zeta = p.motor_damping;
         let usable = finite && wn.is_finite() && wn > 0.0 && zeta.is_finite();
         if !usable || !self.valid {
-            self.y = desired;
-            self.y_dot = [0.0; 4];
+            self.x = core::array::from_fn(|i| [desired[i], 0.0, 0.0]);
             self.valid = usable;
             return desired;
         }
@@ -277,18 +269,22 @@ impl MotorLead {
                 *c = LeadCoefficients::new(dt, wn, zeta);
             }
             let (q, r) = (c.q, c.r);
-            for ((y, y_dot), &u) in self.y.iter_mut().zip(&mut self.y_dot).zip(&desired) {
-                let (y0, yd0) = (*y, *y_dot);
-                *y = q[0][0] * y0 + q[0][1] * yd0 + r[0] * u;
-                *y_dot = q[1][0] * y0 + q[1][1] * yd0 + r[1] * u;
+            for (x, &u) in self.x.iter_mut().zip(&desired) {
+                let x0 = *x;
+                *x = core::array::from_fn(|k| {
+                    q[k][0] * x0[0] + q[k][1] * x0[1] + q[k][2] * x0[2] + r[k] * u
+                });
             }
         } else if self.coef.key[1] != wn || self.coef.key[2] != zeta {
             // No step, but the output needs the coefficients of this motor: any valid dt.
             self.coef = LeadCoefficients::new(1e-3, wn, zeta);
         }
-        let c = &self.coef;
-        // L ω_d from the state at the end of the step (module docs: why not its middle).
-        core::array::from_fn(|i| c.o_y * self.y[i] + c.o_yd * self.y_dot[i] + c.o_u * desired[i])
+        let o = self.coef.o;
+        // L ω_d from the state at the end of the step.
+        core::array::from_fn(|i| {
+            let x = &self.x[i];
+            o[0] * x[0] + o[1] * x[1] + o[2] * x[2]
+        })
     }
 }
 

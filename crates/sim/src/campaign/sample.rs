@@ -23,14 +23,21 @@ const STREAM_INITIAL: u64 = 104;
 const STREAM_SWITCHING: u64 = 105;
 
 /// The seed of run `index` of the campaign with seed `campaign_seed`: the first 64-bit output of
-/// ChaCha8 seeded with `SeedableRng::seed_from_u64(campaign_seed)`, on stream `index`.
+/// ChaCha8 seeded with `SeedableRng::seed_from_u64(campaign_seed)`, on stream `index`, shifted
+/// right by one bit ([`seed63`]).
 ///
 /// It depends on (S, index) only, so results do not depend on the thread count, the order of
 /// scheduling or the sharding; rand_chacha's output is specified and portable.
 pub fn run_seed(campaign_seed: u64, index: u64) -> u64 {
     let mut r = ChaCha8Rng::seed_from_u64(campaign_seed);
     r.set_stream(index);
-    r.next_u64()
+    seed63(r.next_u64())
+}
+
+/// A drawn seed kept to 63 bits: a variant's `scenario.toml` holds its seeds as TOML integers,
+/// which are signed 64-bit, so a seed of 2⁶³ or more would not read back.
+fn seed63(x: u64) -> u64 {
+    x >> 1
 }
 
 fn stream(seed: u64, s: u64) -> ChaCha8Rng {
@@ -244,7 +251,7 @@ pub fn variant(base: &Scenario, campaign_seed: u64, index: u64) -> Variant {
     }
     if let Some(d) = &w.dryden_intensity {
         let k = d.sample(&mut r).max(0.0);
-        let dryden_seed = r.next_u64();
+        let dryden_seed = seed63(r.next_u64());
         sampled.push(k);
         added.push(WindComponent::Dryden {
             sigma_mps: DRYDEN_LIGHT_SIGMA_MPS.map(|x| k * x),
@@ -385,6 +392,30 @@ mod tests {
         assert_eq!(run_seed(1, 2), run_seed(1, 2));
         assert_ne!(run_seed(1, 2), run_seed(1, 3));
         assert_ne!(run_seed(1, 2), run_seed(2, 2));
+    }
+
+    /// Every seed a variant holds fits a TOML integer, so that its `scenario.toml` reads back
+    /// (a seed of 2⁶³ or more once made the written file unreadable).
+    #[test]
+    fn a_variant_with_turbulence_reads_back_from_its_toml() {
+        let text = r#"
+[campaign.wind]
+dryden_intensity = { uniform = [0.0, 1.0] }
+"#;
+        let base = Scenario::from_toml_str(text, "t.toml").unwrap();
+        let mut high = 0;
+        for i in 0..64 {
+            let v = variant(&base, 0, i);
+            let toml = v.scenario.to_toml_string();
+            let back = Scenario::from_toml_str(&toml, "variant.toml")
+                .unwrap_or_else(|e| panic!("variant {i} does not read back: {e}"));
+            assert_eq!(back.sim.seed, v.scenario.sim.seed);
+            high += usize::from(run_seed(0, i) >= 1 << 62);
+        }
+        assert!(
+            high > 10,
+            "the draws cover the high half of the 63-bit range"
+        );
     }
 
     #[test]
