@@ -1,4 +1,4 @@
-//! `supertwist run` on a short scenario writes the log (exact header, 100 rows per simulated
+//! `supertwist run` on a short scenario writes the log (exact header, 50 rows per simulated
 //! second by default, one per plant step with `--log-full`), the ULog log (magic, version), the summary with its required keys, the 14 figure files, the
 //! report referencing every figure and both logs, and the scenario as run; it leaves no temp
 //! file behind.
@@ -36,7 +36,7 @@ fn a_short_run_writes_every_output() {
     assert_eq!(steps, 3000, "3 s at the default 1 ms");
     assert!(s["motor_force_limit_n"].as_f64().unwrap() > 0.0);
 
-    // log.csv: the exact header, then one row per 10 ms (every 10th 1 ms step) from the
+    // log.csv: the exact header, then one row per 20 ms (every 20th 1 ms step) from the
     // initial instant to the last.
     let log = std::fs::read_to_string(od.join("log.csv")).unwrap();
     let mut lines = log.lines();
@@ -44,9 +44,9 @@ fn a_short_run_writes_every_output() {
     let rows: Vec<supertwist_sim::LogRow> = lines
         .map(|l| supertwist_sim::LogRow::parse_csv_line(l).unwrap())
         .collect();
-    assert_eq!(rows.len() as u64, steps / 10 + 1);
-    assert_eq!(s["log_rows"].as_u64().unwrap(), steps / 10 + 1);
-    assert_eq!(s["log_every"].as_u64().unwrap(), 10);
+    assert_eq!(rows.len() as u64, steps / 20 + 1); // 50 Hz at 1 ms: every 20th step
+    assert_eq!(s["log_rows"].as_u64().unwrap(), steps / 20 + 1);
+    assert_eq!(s["log_every"].as_u64().unwrap(), 20);
     assert_eq!(rows[0].t, 0.0);
     assert!(rows
         .windows(2)

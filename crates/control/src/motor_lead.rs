@@ -142,7 +142,9 @@ impl AttitudeLaw {
 
 /// The state of the motor lead: the filter F's output y and its first two derivatives per rotor
 /// (rad/s, rad/s², rad/s³), and the step's coefficients, computed once per (dt, ω_n, ζ).
-#[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// Two leads are equal when their states are: the coefficient cache is not compared.
+#[derive(Clone, Copy, Debug)]
 pub struct MotorLead {
     x: [[Real; 3]; 4],
     valid: bool,
@@ -202,6 +204,12 @@ impl LeadCoefficients {
             r: [r[0], r[1], r[2]],
             o: [1.0, 2.0 * zeta / wn, 1.0 / (wn * wn)],
         }
+    }
+}
+
+impl PartialEq for MotorLead {
+    fn eq(&self, other: &Self) -> bool {
+        self.x == other.x && self.valid == other.valid
     }
 }
 
