@@ -39,7 +39,8 @@
 //! time), and the velocity that comes with it (3-D, `velocity_noise_mps` on each component); a
 //! barometer sample taken at the call is fused as the height; a magnetometer sample
 //! ([`crate::magnetometer`], stream 7) as the body field. The filter aligns at the first call
-//! with a valid fix. The estimate's flags are the filter's health; the running errors of the
+//! with a valid fix, on the mean of the fixes and barometer samples of [`PAD_SETTLE_S`] on the
+//! pad (stream 8). The estimate's flags are the filter's health; the running errors of the
 //! estimate against the truth are [`SensorSuite::estimate_errors`].
 //!
 //! Apart from the correlated error, all noise is white, zero-mean Gaussian with the given standard deviation, drawn independently
@@ -66,6 +67,15 @@ use crate::scenario::sensors::{
     EstimatorKind, GpsSection, SensorsSection, MAX_DROPOUT_RATE_PER_S, MAX_GPS_LATENCY_S,
     MAX_SENSOR_RATE_HZ, MIN_DROPOUT_DURATION_S,
 };
+
+/// How long the navigation filter is taken to have run on the pad before its alignment, s: it
+/// aligns on the mean of the GPS fixes and barometer samples of that time (the receiver is
+/// taken to have been tracking before t = 0), with the matching initial position variance.
+/// Aligning on one noisy fix instead made the estimate jump by the fix noise (up to 0.3 m at
+/// 0.36 m noise) in the first fusions while the vehicle sat on the ground, and the position
+/// loop, holding the take-off point of the first fix, tipped the vehicle at lift-off into a
+/// ±0.55 rad roll limit cycle (campaign `theorem3_sensors.toml`, run 70, crashed at 10.5 s).
+pub const PAD_SETTLE_S: f64 = 10.0;
 
 /// Turns the true state into the controller's [`Estimate`].
 pub trait SensorModel {
@@ -233,6 +243,8 @@ struct Nav {
     last_imu: Option<(f64, Vec3, Vec3)>,
     /// The latest magnetometer sample (time s, body field µT).
     last_mag: Option<(f64, Vec3)>,
+    /// Draws of the pad-settled alignment ([`PAD_SETTLE_S`]), stream 8.
+    align_rng: ChaCha8Rng,
 }
 
 /// Running sums of the estimate's errors against the truth, over the controller updates at
@@ -360,14 +372,21 @@ impl SensorSuite {
         if kind == EstimatorKind::Ekf {
             let c = &s.cfg;
             let mag = MagModel::new(&c.mag, rng(seed, 7));
+            let defaults = EkfConfig::default();
+            let mut initial_sigma = defaults.initial_sigma;
+            initial_sigma[0] = Self::pad_sigma(c)
+                .0
+                .hypot(c.gps.correlated_noise_m)
+                .max(0.01);
             let ekf = Ekf::new(EkfConfig {
+                initial_sigma,
                 gravity_mps2: gravity,
                 gps_position_noise_m: c.gps.noise_m.hypot(c.gps.correlated_noise_m).max(0.05),
                 gps_velocity_noise_mps: c.gps.velocity_noise_mps.max(0.05),
                 baro_noise_m: c.baro.noise_m.max(0.05),
                 mag_noise_ut: c.mag.noise_ut.max(0.05),
                 earth_field_ut: Vec3::from(c.mag.field_ut),
-                ..EkfConfig::default()
+                ..defaults
             });
             s.nav = Some(Box::new(Nav {
                 ekf,
@@ -376,10 +395,22 @@ impl SensorSuite {
                 errors: EstimateErrors::default(),
                 last_imu: None,
                 last_mag: None,
+                align_rng: rng(seed, 8),
             }));
             s.perfect = false;
         }
         s
+    }
+
+    /// Standard deviations of the white errors of the pad-settled alignment
+    /// ([`PAD_SETTLE_S`]): the GPS position noise and the barometer noise, each averaged over
+    /// the samples of that time, m. (The correlated GPS error does not average out.)
+    fn pad_sigma(c: &SensorsSection) -> (f64, f64) {
+        let n = |hz: f64| (hz * PAD_SETTLE_S).max(1.0).sqrt();
+        (
+            c.gps.noise_m / n(c.gps.rate_hz),
+            c.baro.noise_m / n(c.baro.rate_hz),
+        )
     }
 
     /// The navigation filter, with `[estimator] kind = "ekf"`.
@@ -561,7 +592,16 @@ impl SensorSuite {
             if fresh {
                 let accel = nav.imu.at_rest(truth);
                 let mag = mag.unwrap_or_else(|| nav.mag.measure(truth));
-                let p = Vec3::new(fix.pos[0], fix.pos[1], self.baro_held.0);
+                // The mean of the fixes and barometer samples of the pad time: the truth, the
+                // correlated GPS error of now and the baro bias, with the averaged white noise.
+                let (white, sz) = Self::pad_sigma(&self.cfg);
+                let gm = self.gps_gm.0;
+                let r = &mut nav.align_rng;
+                let p = Vec3::new(
+                    truth.position.x + gm[0] + gauss(r, white),
+                    truth.position.y + gm[1] + gauss(r, white),
+                    truth.position.z + self.cfg.baro.bias_m + gauss(r, sz),
+                );
                 nav.ekf.align(&accel, &mag, &p);
             } else {
                 out.position_valid = false;

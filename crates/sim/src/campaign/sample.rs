@@ -329,6 +329,16 @@ pub fn variant(base: &Scenario, campaign_seed: u64, index: u64) -> Variant {
         let mut r = stream(seed, STREAM_SWITCHING);
         let sw = &c.switching;
         let end = sw.end_s.unwrap_or(duration).min(duration);
+        // The scenario's requests from a given end_s on are kept, after the random ones.
+        let kept_after: Vec<ModeRequest> = match sw.end_s {
+            Some(e) => s
+                .modes
+                .iter()
+                .filter(|m| m.t_s >= e.max(sw.start_s))
+                .cloned()
+                .collect(),
+            None => Vec::new(),
+        };
         s.modes.retain(|m| m.t_s < sw.start_s);
         let [lo, hi] = sw.dwell_s;
         let mut t = sw.start_s;
@@ -341,6 +351,8 @@ pub fn variant(base: &Scenario, campaign_seed: u64, index: u64) -> Variant {
             n += 1;
             t += lo + (hi - lo) * r.random::<f64>();
         }
+        let room = MAX_KEYFRAMES.saturating_sub(s.modes.len());
+        s.modes.extend(kept_after.into_iter().take(room));
         sampled.push(n as f64);
     }
 

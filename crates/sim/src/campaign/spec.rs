@@ -275,8 +275,10 @@ pub struct InitialSpread {
 /// `[campaign.switching]`: a random switching signal ρ(t). From `start_s` to `end_s`, a mode
 /// drawn uniformly from `modes` (never the one just requested, when there are two or more) is
 /// requested, held for a dwell time drawn uniformly from `dwell_s`, and so on. The scenario's own
-/// `[[modes]]` requests at or after `start_s` are replaced; earlier ones are kept. The
-/// controller may still refuse or degrade a request (a missing requirement), as always.
+/// `[[modes]]` requests in [`start_s`, `end_s`) are replaced; earlier ones are kept, and so are
+/// those at or after a given `end_s` (e.g. an autonomous request that finishes the mission after
+/// the random stretch). The controller may still refuse or degrade a request (a missing
+/// requirement), as always.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SwitchingSpec {
@@ -290,7 +292,8 @@ pub struct SwitchingSpec {
     pub dwell_s: [f64; 2],
     /// First random request, s (≥ 0). Default 0.
     pub start_s: f64,
-    /// No random request at or after this, s. Default: the end of the run.
+    /// No random request at or after this, s; the scenario's own requests from here on are
+    /// kept. Default: the end of the run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_s: Option<f64>,
 }
