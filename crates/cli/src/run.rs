@@ -171,6 +171,7 @@ pub fn ulog_config(scenario: &Scenario) -> UlogConfig {
         scenario.sensors.baro.noise_m,
     ];
     c.estimate_differs = estimate_differs(scenario);
+    c.estimator = scenario.estimator.kind == supertwist_sim::scenario::sensors::EstimatorKind::Ekf;
     c.rates = match scenario.log.ulog_rates {
         supertwist_sim::scenario::UlogRates::Px4Default => crate::ulog::LogRates::Px4Default,
         supertwist_sim::scenario::UlogRates::Full => crate::ulog::LogRates::Full,

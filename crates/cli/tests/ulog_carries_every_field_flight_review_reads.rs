@@ -3,7 +3,8 @@
 //! type and plausible values (finite, in range, and equal to `log.csv` where both hold the
 //! quantity); the topics whose data the run does not have are absent rather than faked; the
 //! file is at most 8 MB. On the sensors scenario (a navigation filter in the loop) the vehicle
-//! topics carry the estimate and the `*_groundtruth` topics the truth, as PX4 SITL logs them.
+//! topics carry the estimate and the `*_groundtruth` topics the truth, as PX4 SITL logs them,
+//! and `estimator_status` carries the filter's test ratios, accuracies and status bits.
 //!
 //! The fact table below was written from Flight Review's plotting code (`app/plot_app/`:
 //! `configured_plots.py` for the main page, `pid_analysis_plots.py` with `rate_response.py` and
@@ -455,7 +456,7 @@ const FACTS: &[Fact] = &[
 const LEFT_OUT: &[(&str, &str)] = &[
     (
         "estimator_status",
-        "no navigation filter in the default run (and the filter exposes no innovations)",
+        "no navigation filter in the default run",
     ),
     (
         "vehicle_local_position_groundtruth",
@@ -1053,5 +1054,65 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
             assert!(close(v, *gk, 1e-5), "gyro {k} at {}", row.t);
         }
     }
+    // estimator_status at 10 Hz: the filter's test ratios (consistent: most below 1), its
+    // position accuracy (below the GPS's 0.3 m once fused), and EKF2's status bits.
+    let es = |f: &str| log.series("estimator_status", f);
+    let n = es("timestamp").len();
+    assert!(
+        (790..=812).contains(&n),
+        "{n} estimator_status samples in 80 s at 10 Hz"
+    );
+    for (f, ty) in [
+        ("pos_test_ratio", "float"),
+        ("vel_test_ratio", "float"),
+        ("hgt_test_ratio", "float"),
+        ("hdg_test_ratio", "float"),
+        ("pos_horiz_accuracy", "float"),
+        ("pos_vert_accuracy", "float"),
+        ("control_mode_flags", "uint64_t"),
+        ("solution_status_flags", "uint16_t"),
+        ("reset_count_pos_ne", "uint8_t"),
+    ] {
+        assert_eq!(
+            log.topics["estimator_status"][f].0, ty,
+            "estimator_status.{f}"
+        );
+    }
+    for f in [
+        "pos_test_ratio",
+        "vel_test_ratio",
+        "hgt_test_ratio",
+        "hdg_test_ratio",
+    ] {
+        let v = es(f);
+        assert!(v.iter().all(|r| r.is_finite() && *r >= 0.0), "{f}: {v:?}");
+        let below = v.iter().filter(|r| **r <= 1.0).count();
+        assert!(below * 100 >= 95 * n, "{f}: {below} of {n} within the gate");
+        let mean = v.iter().sum::<f64>() / n as f64;
+        assert!(mean > 1e-4 && mean < 0.5, "{f}: mean {mean}");
+    }
+    assert!(es("pos_horiz_accuracy")
+        .iter()
+        .all(|a| *a > 0.0 && *a < 0.3));
+    assert!(es("pos_vert_accuracy").iter().all(|a| *a > 0.0 && *a < 0.1));
+    let flags = es("control_mode_flags");
+    let bit = |v: f64, b: u32| (v as u64 >> b) & 1 == 1;
+    // Tilt and yaw aligned, GNSS position, 3-D magnetometer, baro height, GNSS velocity.
+    for b in [0, 1, 2, 5, 9, 44] {
+        assert!(
+            flags.iter().all(|f| bit(*f, b)),
+            "control_mode_flags bit {b}"
+        );
+    }
+    // In air (bit 7) in flight, not before take-off nor after the landing.
+    let in_air = flags.iter().filter(|f| bit(**f, 7)).count();
+    assert!(in_air > n / 2 && in_air < n, "{in_air} of {n} in air");
+    for (row, i) in log.matched("estimator_status", &rows) {
+        assert_eq!(bit(flags[i], 7), !row.on_ground, "in air at {}", row.t);
+    }
+    assert!(es("solution_status_flags")
+        .iter()
+        .all(|f| *f as u64 & 0x3f == 0x3f));
+    assert!(es("reset_count_pos_ne").iter().all(|r| *r == 0.0));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -2,6 +2,10 @@
 //!
 //! - `closed_loop_step`: one plant step (paper dynamics, Euler, 1 ms) plus one controller
 //!   update, hovering in GPS fixed. Goal (issue 4): ≤ 150 ns median.
+//! - `closed_loop_step_ekf`: the same step with the navigation filter in the loop
+//!   (`[estimator] kind = "ekf"`: the IMU and magnetometer models, a 10 Hz GPS of 0.3 m noise
+//!   and 50 ms latency, a 50 Hz barometer of 0.1 m, the filter's prediction, fusions and
+//!   estimate), hovering in GPS fixed on the filter's estimate.
 //! - `engine_hover_10k_steps`: the same hover through the engine for 10 s (10 000 steps): the
 //!   difference to 10 000 × `closed_loop_step` is the engine's own cost per step (row, metrics,
 //!   status checks, pilot script, schedule).
@@ -13,8 +17,9 @@
 use nalgebra::Vector3;
 use supertwist_control::{Controller, FlightMode, Inputs, Sticks};
 use supertwist_model::{Dynamics, Integrator, Plant, State, Wind};
+use supertwist_sim::scenario::sensors::EstimatorKind;
 use supertwist_sim::sensors::truth_estimate;
-use supertwist_sim::{run, NullSink, RunOptions, Scenario};
+use supertwist_sim::{run, NullSink, RunOptions, Scenario, SensorModel, SensorSuite};
 
 fn main() {
     divan::main();
@@ -47,6 +52,51 @@ fn closed_loop_step(bencher: divan::Bencher) {
     };
     // Settle the loop first (motors and integrators).
     for _ in 0..2000 {
+        step();
+    }
+    bencher.bench_local(move || divan::black_box(step()));
+}
+
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn closed_loop_step_ekf(bencher: divan::Bencher) {
+    let scenario = Scenario::default();
+    let params = scenario.vehicle.clone();
+    let start = State::hover(&params, Vector3::new(0.0, 0.0, 5.0), 0.0);
+    let mut plant = Plant::new(
+        params.clone(),
+        Dynamics::Paper,
+        Integrator::Euler,
+        Wind::none(),
+        start,
+    )
+    .expect("valid default plant");
+    let mut section = scenario.sensors.clone();
+    section.gps.rate_hz = 10.0;
+    section.gps.noise_m = 0.3;
+    section.gps.velocity_noise_mps = 0.1;
+    section.gps.latency_s = 0.05;
+    section.baro.rate_hz = 50.0;
+    section.baro.noise_m = 0.1;
+    let dt = 1e-3;
+    let mut sensors =
+        SensorSuite::with_estimator(&section, EstimatorKind::Ekf, params.gravity, 0, dt);
+    let mut controller = Controller::new(scenario.controller_config(), FlightMode::GpsFixed);
+    controller.arm();
+    let mut estimate = truth_estimate(plant.state());
+    let mut k: u64 = 0;
+    let mut step = move || {
+        sensors.estimate(k as f64 * dt, plant.state(), &mut estimate);
+        k += 1;
+        let out = controller.update(&Inputs {
+            estimate,
+            sticks: Sticks::default(),
+            mode_request: None,
+            dt,
+        });
+        plant.step(&out.rotor_speed_cmd, dt)
+    };
+    // Settle the loop and the filter first.
+    for _ in 0..5000 {
         step();
     }
     bencher.bench_local(move || divan::black_box(step()));

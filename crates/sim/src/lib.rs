@@ -32,7 +32,8 @@ pub mod status;
 
 pub use engine::{run, run_with_sensors, EventRecord, RunOptions, RunResult, Simulation};
 pub use log::{
-    CsvLayout, CsvSink, EstimateRow, LogRow, LogSink, MemorySink, NullSink, SensorSamples,
+    CsvLayout, CsvSink, EstimateRow, LogRow, LogSink, MemorySink, NavStatus, NullSink,
+    SensorSamples,
 };
 pub use metrics::{Metrics, SwitchRecord};
 pub use scenario::SensorsSection;

@@ -188,6 +188,70 @@ pub struct SensorSamples {
     pub gyro: [f64; 3],
     /// IMU specific force, m/s² (`accel_x, accel_y, accel_z`).
     pub accel: [f64; 3],
+    /// The navigation filter's status (ULog `estimator_status` only; not in `log.csv`).
+    pub nav: NavStatus,
+}
+
+/// The navigation filter's status after the latest controller update, with `[estimator] kind =
+/// "ekf"` (ULog `estimator_status`; see [`supertwist_control::nav::Innovations`] for the test
+/// ratios).
+#[derive(Clone, Copy, Debug)]
+pub struct NavStatus {
+    /// Filter time, s (NaN: no filter, or not aligned yet).
+    pub t: f64,
+    /// Largest test ratio of the latest GPS position innovation (> 1: rejected).
+    pub position_test_ratio: f64,
+    /// Largest test ratio of the latest GPS velocity innovation.
+    pub velocity_test_ratio: f64,
+    /// Test ratio of the latest barometer innovation.
+    pub height_test_ratio: f64,
+    /// Largest test ratio of the latest magnetometer innovation.
+    pub heading_test_ratio: f64,
+    /// 1σ horizontal position accuracy √(P_xx + P_yy), m.
+    pub horizontal_accuracy_m: f64,
+    /// 1σ vertical position accuracy √P_zz, m.
+    pub vertical_accuracy_m: f64,
+    /// Health: aligned, position valid, height valid, heading valid.
+    pub health: [bool; 4],
+    /// Position and velocity resets on a gross GPS jump so far.
+    pub gps_resets: u32,
+}
+
+impl NavStatus {
+    /// No filter: every value NaN, every flag false.
+    pub const NONE: NavStatus = NavStatus {
+        t: f64::NAN,
+        position_test_ratio: f64::NAN,
+        velocity_test_ratio: f64::NAN,
+        height_test_ratio: f64::NAN,
+        heading_test_ratio: f64::NAN,
+        horizontal_accuracy_m: f64::NAN,
+        vertical_accuracy_m: f64::NAN,
+        health: [false; 4],
+        gps_resets: 0,
+    };
+
+    fn bits(&self) -> [u64; 7] {
+        [
+            self.t,
+            self.position_test_ratio,
+            self.velocity_test_ratio,
+            self.height_test_ratio,
+            self.heading_test_ratio,
+            self.horizontal_accuracy_m,
+            self.vertical_accuracy_m,
+        ]
+        .map(f64::to_bits)
+    }
+}
+
+impl PartialEq for NavStatus {
+    /// Bitwise on the numbers (NaN equals NaN), exact on the flags.
+    fn eq(&self, other: &Self) -> bool {
+        self.bits() == other.bits()
+            && self.health == other.health
+            && self.gps_resets == other.gps_resets
+    }
 }
 
 impl PartialEq for SensorSamples {
@@ -204,7 +268,7 @@ impl PartialEq for SensorSamples {
             ]
             .map(f64::to_bits)
         };
-        self.gps_valid == other.gps_valid && bits(self) == bits(other)
+        self.gps_valid == other.gps_valid && bits(self) == bits(other) && self.nav == other.nav
     }
 }
 
@@ -222,6 +286,7 @@ impl SensorSamples {
         imu_t: f64::NAN,
         gyro: [f64::NAN; 3],
         accel: [f64::NAN; 3],
+        nav: NavStatus::NONE,
     };
 }
 
@@ -1082,6 +1147,7 @@ mod tests {
             imu_t: 12.345,
             gyro: [0.1, 0.2, 0.3],
             accel: [0.0, 0.1, 9.8],
+            nav: NavStatus::NONE,
         };
         for layout in CsvLayout::ALL {
             let mut line = Vec::new();

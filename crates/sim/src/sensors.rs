@@ -61,7 +61,7 @@ use supertwist_control::{Estimate, Vec3};
 use supertwist_model::State;
 
 use crate::imu::{rotation_of, ImuModel};
-use crate::log::SensorSamples;
+use crate::log::{NavStatus, SensorSamples};
 use crate::magnetometer::MagModel;
 use crate::scenario::sensors::{
     EstimatorKind, GpsSection, SensorsSection, MAX_DROPOUT_RATE_PER_S, MAX_GPS_LATENCY_S,
@@ -664,6 +664,23 @@ impl SensorModel for SensorSuite {
             if let Some((t, m)) = nav.last_mag {
                 out.mag_t = t;
                 out.mag = [m.x, m.y, m.z];
+            }
+            let f = &nav.ekf;
+            let h = f.health();
+            if h.aligned {
+                let i = f.innovations();
+                let p = f.covariance();
+                out.nav = NavStatus {
+                    t: f.time_s(),
+                    position_test_ratio: i.position_test_ratio,
+                    velocity_test_ratio: i.velocity_test_ratio,
+                    height_test_ratio: i.height_test_ratio,
+                    heading_test_ratio: i.heading_test_ratio,
+                    horizontal_accuracy_m: (p[(0, 0)] + p[(1, 1)]).sqrt(),
+                    vertical_accuracy_m: p[(2, 2)].sqrt(),
+                    health: [h.aligned, h.position_valid, h.height_valid, h.heading_valid],
+                    gps_resets: f.gps_resets(),
+                };
             }
         }
         out

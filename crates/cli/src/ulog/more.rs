@@ -13,6 +13,7 @@
 //! | `manual_control_switches` | 5 Hz and on a change: `mode_slot` = 1 + the mode the pilot asks for (the scenario's mode schedule is the pilot's mode switch: manual 1, altitude 2, GPS fixed 3, autonomous 4), `arm_switch` on while armed, kill and the others off |
 //! | `position_setpoint_triplet` | 5 Hz and at an item change: in autonomous mode the previous, current and next mission items (lat/lon deg, alt m AMSL; type position, take-off or land); invalid in the other modes |
 //! | `failsafe_flags` | 5 Hz and on a change: each mode's requirements as PX4's `mode_req_*` bit masks (bit = nav_state), and which the estimate does not meet now (`local_position_invalid`, …), RC loss, a missing mission |
+//! | `estimator_status` | 10 Hz, with the navigation filter: its latest GPS position, velocity, barometer and magnetometer test ratios ν² / (gate² S) (the latest fusion's, not low-pass filtered as EKF2's; NaN before the first), `pos_horiz_accuracy` √(P_xx + P_yy), `pos_vert_accuracy` √P_zz; `control_mode_flags` EKF2's bits tilt and yaw aligned (0, 1), GNSS position (2), 3-D magnetometer (5), in air (7), baro height (9), GNSS velocity (44) while the matching health is valid; `solution_status_flags` attitude (0), horizontal and vertical velocity (1, 2), horizontal position relative and absolute (3, 4), vertical position (5); `filter_fault_flags` 0; `reset_count_pos_ne` the GPS resets |
 //! | `rate_ctrl_status` | 50 Hz: the attitude STA integrals vᵢ (rad/s²) as a fraction of the largest torque, vᵢ Iᵢ / τ_maxᵢ, FRD (what PX4's rate-integral terms are) |
 
 use std::io::{self, Write};
@@ -321,6 +322,40 @@ impl<W: Write> UlogSink<W> {
                     .u32(0)
                     .f32s(&ga)
                     .bytes(&[1])
+                    .end()
+            }
+            t::ESTIMATOR_STATUS => {
+                let n = s.nav;
+                let [aligned, pos, hgt, hdg] = n.health;
+                let bit = |on: bool, b: u32| u64::from(on) << b;
+                let mode = bit(aligned, 0)
+                    | bit(aligned && hdg, 1)
+                    | bit(pos, 2)
+                    | bit(hdg, 5)
+                    | bit(!row.on_ground, 7)
+                    | bit(hgt, 9)
+                    | bit(pos, 44);
+                let solution = bit(aligned, 0)
+                    | bit(pos, 1)
+                    | bit(hgt, 2)
+                    | bit(pos, 3)
+                    | bit(pos, 4)
+                    | bit(hgt, 5);
+                self.writer
+                    .data(id, tsec)
+                    .u64(ts)
+                    .u64(mode)
+                    .u32(0)
+                    .f32s(&[
+                        n.horizontal_accuracy_m,
+                        n.vertical_accuracy_m,
+                        n.heading_test_ratio,
+                        n.velocity_test_ratio,
+                        n.position_test_ratio,
+                        n.height_test_ratio,
+                    ])
+                    .u16(solution as u16)
+                    .bytes(&[(n.gps_resets % 256) as u8])
                     .end()
             }
             t::ANGULAR_ACCELERATION => {

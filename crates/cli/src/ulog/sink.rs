@@ -78,6 +78,8 @@ pub struct UlogConfig {
     /// sensor model on): the vehicle topics then carry the estimate and the `*_groundtruth`
     /// topics the truth, as in PX4 SITL.
     pub estimate_differs: bool,
+    /// The navigation filter runs (`[estimator] kind = "ekf"`): `estimator_status` is written.
+    pub estimator: bool,
     /// The mission items as (target, ENU m about home; PX4 `position_setpoint` type).
     pub mission: Vec<([f64; 3], u8)>,
     /// Logging rates.
@@ -96,6 +98,7 @@ impl UlogConfig {
             mag_field_ut: [0.0, 20.0, -45.0],
             gps_accuracy_m: [0.0, 0.0],
             estimate_differs: false,
+            estimator: false,
             mission: Vec::new(),
             rates: LogRates::default(),
         }
@@ -211,6 +214,7 @@ impl<W: Write> UlogSink<W> {
         ] {
             subscribed[id as usize] = cfg.estimate_differs;
         }
+        subscribed[t::ESTIMATOR_STATUS as usize] = cfg.estimator;
         Ok(Self {
             writer: UlogWriter::with_subscriptions(w, &all, &UlogInfo::default(), &subscribed)?,
             local,
@@ -319,6 +323,9 @@ impl<W: Write> UlogSink<W> {
 
     /// Whether topic `id` has a subscription in this log.
     pub(super) fn subscribed(&self, id: TopicId) -> bool {
+        if id == t::ESTIMATOR_STATUS {
+            return self.cfg.estimator;
+        }
         self.cfg.estimate_differs
             || !matches!(
                 id,

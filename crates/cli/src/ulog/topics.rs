@@ -72,6 +72,8 @@ pub const ANGULAR_VELOCITY_GROUNDTRUTH: TopicId = 26;
 pub const SENSOR_BARO: TopicId = 27;
 /// `battery_status`.
 pub const BATTERY_STATUS: TopicId = 28;
+/// `estimator_status` (written with the navigation filter, `[estimator] kind = "ekf"`).
+pub const ESTIMATOR_STATUS: TopicId = 29;
 
 /// Number of `actuator_outputs.output` slots (PX4's).
 pub const ACTUATOR_SLOTS: usize = 16;
@@ -149,7 +151,7 @@ const STATUS_US: u64 = 100_000;
 const SLOW_US: u64 = 200_000;
 
 /// Every topic, indexed by [`TopicId`].
-pub const TOPICS: [Topic; 29] = [
+pub const TOPICS: [Topic; 30] = [
     topic("vehicle_local_position", POSITION_US, LOCAL_POSITION_FIELDS),
     topic(
         "vehicle_local_position_setpoint",
@@ -495,6 +497,27 @@ pub const TOPICS: [Topic; 29] = [
             ("uint8_t", "source"),
             ("uint8_t", "id"),
             ("uint8_t", "warning"),
+        ],
+    ),
+    // PX4 `msg/EstimatorStatus.msg` (v1.14), the fields the filter has: the GPS, barometer and
+    // magnetometer test ratios, the position accuracies, EKF2's control-mode and
+    // solution-status bits, the GPS reset count; 10 Hz.
+    topic(
+        "estimator_status",
+        STATUS_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_sample"),
+            ("uint64_t", "control_mode_flags"),
+            ("uint32_t", "filter_fault_flags"),
+            ("float", "pos_horiz_accuracy"),
+            ("float", "pos_vert_accuracy"),
+            ("float", "hdg_test_ratio"),
+            ("float", "vel_test_ratio"),
+            ("float", "pos_test_ratio"),
+            ("float", "hgt_test_ratio"),
+            ("uint16_t", "solution_status_flags"),
+            ("uint8_t", "reset_count_pos_ne"),
         ],
     ),
 ];

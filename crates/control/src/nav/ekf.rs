@@ -171,6 +171,44 @@ pub struct Health {
     pub heading_valid: bool,
 }
 
+/// The latest innovations and test ratios of each fusion (for `estimator_status` logs), as
+/// PX4's EKF2 reports them: a test ratio is ν² / (gate² S), the normalised innovation squared
+/// over the gate's, so a measurement with a ratio above 1 is rejected. Unlike EKF2's, the
+/// ratios are the latest fusion's, not low-pass filtered. NaN before the first fusion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Innovations {
+    /// GPS horizontal position innovation (x, y), m, at the latest fix.
+    pub gps_position_m: [Real; 2],
+    /// GPS velocity innovation (x, y, z), m/s, at the latest fix.
+    pub gps_velocity_mps: [Real; 3],
+    /// Barometer height innovation, m, at the latest sample.
+    pub baro_m: Real,
+    /// Magnetometer innovation (body x, y, z), µT, at the latest sample.
+    pub mag_ut: [Real; 3],
+    /// Largest test ratio of the GPS position components (EKF2's `pos_test_ratio`).
+    pub position_test_ratio: Real,
+    /// Largest test ratio of the GPS velocity components (`vel_test_ratio`).
+    pub velocity_test_ratio: Real,
+    /// Test ratio of the barometer height (`hgt_test_ratio`).
+    pub height_test_ratio: Real,
+    /// Largest test ratio of the magnetometer components (`hdg_test_ratio`).
+    pub heading_test_ratio: Real,
+}
+
+impl Innovations {
+    /// Every value NaN (no fusion yet).
+    pub const NONE: Innovations = Innovations {
+        gps_position_m: [Real::NAN; 2],
+        gps_velocity_mps: [Real::NAN; 3],
+        baro_m: Real::NAN,
+        mag_ut: [Real::NAN; 3],
+        position_test_ratio: Real::NAN,
+        velocity_test_ratio: Real::NAN,
+        height_test_ratio: Real::NAN,
+        heading_test_ratio: Real::NAN,
+    };
+}
+
 /// The error-state EKF of the module documentation.
 #[derive(Clone, Debug)]
 pub struct Ekf {
@@ -197,6 +235,7 @@ pub struct Ekf {
     /// Start of the current run of rejected GPS positions, s (None: the last was accepted).
     gps_rejected_since: Option<Real>,
     resets: u32,
+    innovations: Innovations,
 }
 
 /// [v]ₓ, the skew matrix of the cross product.
@@ -226,6 +265,7 @@ impl Ekf {
             last_heading_s: Real::NEG_INFINITY,
             gps_rejected_since: None,
             resets: 0,
+            innovations: Innovations::NONE,
         };
         f.cfg.covariance_every = f.cfg.covariance_every.max(1);
         f.reset_covariance();
@@ -407,6 +447,9 @@ impl Ekf {
         let rv = self.cfg.gps_velocity_noise_mps * self.cfg.gps_velocity_noise_mps;
         let g2 = self.cfg.gate_sigma * self.cfg.gate_sigma;
         let nu_p = [position_xy[0] - p_then.x, position_xy[1] - p_then.y];
+        let ratio_p = self.nis(IP, nu_p[0], rp).max(self.nis(IP + 1, nu_p[1], rp)) / g2;
+        self.innovations.gps_position_m = nu_p;
+        self.innovations.position_test_ratio = ratio_p;
         let pos_ok = (0..2).all(|i| self.nis(IP + i, nu_p[i], rp) <= g2);
         if pos_ok {
             for (i, nu) in nu_p.iter().enumerate() {
@@ -434,6 +477,9 @@ impl Ekf {
                 velocity.y - v_then.y,
                 velocity.z - v_then.z,
             ];
+            self.innovations.gps_velocity_mps = nu_v;
+            self.innovations.velocity_test_ratio =
+                (0..3).fold(0.0, |m: Real, i| m.max(self.nis(IV + i, nu_v[i], rv))) / g2;
             if (0..3).all(|i| self.nis(IV + i, nu_v[i], rv) <= g2) {
                 for i in 0..3 {
                     let now = self.buffer.at(t_meas).map_or(v_then, |s| s.1);
@@ -481,7 +527,10 @@ impl Ekf {
         }
         let r = self.cfg.baro_noise_m * self.cfg.baro_noise_m;
         let nu = z_m - self.p.z;
-        if self.nis(IP + 2, nu, r) > self.cfg.gate_sigma * self.cfg.gate_sigma {
+        let g2 = self.cfg.gate_sigma * self.cfg.gate_sigma;
+        self.innovations.baro_m = nu;
+        self.innovations.height_test_ratio = self.nis(IP + 2, nu, r) / g2;
+        if self.nis(IP + 2, nu, r) > g2 {
             return false;
         }
         let dx = self.scalar_update(&Self::unit(IP + 2), nu, r);
@@ -506,15 +555,19 @@ impl Ekf {
             (rt * b, rt * skew(&b))
         };
         let (h0, jac) = rows(&self.q);
+        let mut ratio: Real = 0.0;
         for i in 0..3 {
             let mut h = Vec15::zeros();
             for j in 0..3 {
                 h[ITH + j] = jac[(i, j)];
             }
             let nu = mag[i] - h0[i];
-            if nu * nu / (h.dot(&(self.cov * h)) + r) > g2 {
-                return false;
-            }
+            self.innovations.mag_ut[i] = nu;
+            ratio = ratio.max(nu * nu / (h.dot(&(self.cov * h)) + r) / g2);
+        }
+        self.innovations.heading_test_ratio = ratio;
+        if ratio > 1.0 {
+            return false;
         }
         for i in 0..3 {
             let (h0, jac) = rows(&self.q);
@@ -589,6 +642,11 @@ impl Ekf {
     /// The error-state covariance (order δp, δv, δθ, δb_g, δb_a).
     pub fn covariance(&self) -> &SMatrix<Real, N_ERR, N_ERR> {
         &self.cov
+    }
+
+    /// The latest innovations and test ratios of each fusion ([`Innovations`]).
+    pub fn innovations(&self) -> &Innovations {
+        &self.innovations
     }
 
     /// Position and velocity resets on a gross GPS jump so far.
@@ -722,6 +780,33 @@ mod tests {
         assert!(e.velocity.norm() < 0.01, "{}", e.velocity);
         assert!(f.covariance()[(0, 0)] < 0.05);
         assert_healthy_covariance(&f);
+    }
+
+    #[test]
+    fn test_ratios_are_below_one_for_consistent_fixes_and_above_for_a_jump() {
+        let mut f = aligned();
+        assert!(f.innovations().position_test_ratio.is_nan());
+        for k in 0..2_000 {
+            f.predict(&still());
+            if k % 100 == 0 {
+                f.fuse_gps([1.0, 2.0], &Vec3::zeros(), 0.0);
+                f.fuse_baro(0.0);
+                f.fuse_mag(&mag_level_east());
+            }
+        }
+        let i = *f.innovations();
+        for r in [
+            i.position_test_ratio,
+            i.velocity_test_ratio,
+            i.height_test_ratio,
+            i.heading_test_ratio,
+        ] {
+            assert!((0.0..1.0).contains(&r), "{i:?}");
+        }
+        f.predict(&still());
+        assert!(!f.fuse_gps([21.0, 2.0], &Vec3::zeros(), 0.0));
+        assert!(f.innovations().position_test_ratio > 1.0);
+        assert!((f.innovations().gps_position_m[0] - 20.0).abs() < 0.1);
     }
 
     #[test]

@@ -12,4 +12,4 @@ pub mod buffer;
 pub mod ekf;
 
 pub use buffer::DelayBuffer;
-pub use ekf::{Ekf, EkfConfig, Health, ImuSample, N_ERR};
+pub use ekf::{Ekf, EkfConfig, Health, ImuSample, Innovations, N_ERR};
