@@ -844,6 +844,201 @@ fn decimated_indices(len: usize, stride: usize) -> impl Iterator<Item = usize> {
         .chain(last.filter(|l| l % stride.max(1) != 0))
 }
 
+/// The estimate against the truth (`fig_estimate`, in the report when the estimate can differ
+/// from the truth): x, y, z of the truth and of the controller's estimate, with the sensor
+/// samples the estimate came from (the GPS fixes on x and y, at their measurement time; the
+/// barometer on z). Lines are min/max-decimated per pixel column, one polyline each in SVG;
+/// samples are thinned to at most [`MAX_SAMPLE_MARKS`] per panel.
+pub struct EstimateFigure<'i, 'a> {
+    /// The run's rows and switches.
+    pub input: &'i FigureInput<'a>,
+}
+
+/// Largest number of sensor samples marked per panel of [`EstimateFigure`].
+pub const MAX_SAMPLE_MARKS: usize = 400;
+
+impl EstimateFigure<'_, '_> {
+    /// File stem.
+    pub const STEM: &'static str = "fig_estimate";
+    /// Title.
+    pub const TITLE: &'static str = "Estimate against truth, with the sensor samples";
+}
+
+impl Figure for EstimateFigure<'_, '_> {
+    fn stem(&self) -> &'static str {
+        Self::STEM
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let input = self.input;
+        let title = format!("{} — {}", Self::TITLE, input.scenario);
+        let area = chart::titled(root, &title)?;
+        let rows = input.rows;
+        if rows.is_empty() {
+            return Ok(());
+        }
+        let panels = area.split_evenly((3, 1));
+        let names = ["x (east) [m]", "y (north) [m]", "z (up) [m]"];
+        for (k, panel) in panels.iter().enumerate() {
+            // The samples: each new GPS fix (x, y) or barometer sample (z), by its own time.
+            let mut samples: Vec<(f64, f64)> = Vec::new();
+            let mut last_t = f64::NAN;
+            for r in rows {
+                let s = &r.sensors;
+                let (t, v) = if k < 2 {
+                    (s.gps_t, s.gps_pos[k])
+                } else {
+                    (s.baro_t, s.baro_z)
+                };
+                if t.is_finite() && v.is_finite() && t.to_bits() != last_t.to_bits() {
+                    samples.push((t, v));
+                    last_t = t;
+                }
+            }
+            let stride = samples.len().div_ceil(MAX_SAMPLE_MARKS).max(1);
+            let samples: Vec<(f64, f64)> = samples.into_iter().step_by(stride).collect();
+            estimate_panel(
+                panel,
+                input,
+                names[k],
+                |r: &LogRow| r.pos[k],
+                |r: &LogRow| r.est.pos[k],
+                &samples,
+                if k < 2 { "GPS fix" } else { "barometer" },
+                k == 2,
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// One panel of [`EstimateFigure`]: truth and estimate lines, sample marks, switch lines.
+#[allow(clippy::too_many_arguments)]
+fn estimate_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    input: &FigureInput,
+    y_desc: &str,
+    truth: impl Fn(&LogRow) -> f64,
+    estimate: impl Fn(&LogRow) -> f64,
+    samples: &[(f64, f64)],
+    sample_label: &str,
+    x_desc: bool,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let rows = input.rows;
+    let (plot_area, legend_area) = area.split_horizontally(area.dim_in_pixel().0 - LEGEND_W);
+    let columns = plot_area.dim_in_pixel().0 as usize;
+    let lines = [
+        chart::decimate_minmax(rows.len(), |i| (rows[i].t, truth(&rows[i])), columns),
+        chart::decimate_minmax(rows.len(), |i| (rows[i].t, estimate(&rows[i])), columns),
+    ];
+    let (t0, t1) = padded_range([rows[0].t, rows[rows.len() - 1].t].into_iter(), 0.0);
+    let (y0, y1) = padded_range(
+        lines
+            .iter()
+            .flatten()
+            .map(|p| p.1)
+            .chain(samples.iter().map(|p| p.1)),
+        0.08,
+    );
+    let mut chart: Chart<DB> = chart::time_chart(&plot_area, t0..t1, y0..y1, y_desc, x_desc)?;
+    for &t in input.switches.iter().filter(|t| (t0..=t1).contains(*t)) {
+        chart.draw_series(DashedLineSeries::new(
+            [(t, y0), (t, y1)],
+            6,
+            4,
+            SWITCH_COLOR.stroke_width(1),
+        ))?;
+    }
+    let sample_color = PALETTE[2];
+    chart.draw_series(
+        samples
+            .iter()
+            .filter(|p| (t0..=t1).contains(&p.0))
+            .map(|&p| {
+                EmptyElement::at(p)
+                    + Rectangle::new([(-2, -2), (2, 2)], ShapeStyle::from(sample_color).filled())
+            }),
+    )?;
+    let colors = [REF_COLOR, PALETTE[1]];
+    for (pts, color) in lines.iter().zip(colors) {
+        let style = color.stroke_width(2);
+        if chart::is_svg::<DB>() {
+            chart.draw_series(LineSeries::new(pts.iter().copied(), style))?;
+        } else {
+            chart.draw_series(
+                pts.windows(2)
+                    .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+            )?;
+        }
+    }
+    let mut legend = vec![
+        LegendEntry::new("truth", Mark::Line(REF_COLOR, 2)),
+        LegendEntry::new("estimate", Mark::Line(PALETTE[1], 2)),
+        LegendEntry::new(sample_label, Mark::Square(sample_color)),
+    ];
+    if !input.switches.is_empty() {
+        legend.push(LegendEntry::new(
+            "mode switch",
+            Mark::Dashed(SWITCH_COLOR, 1),
+        ));
+    }
+    draw_legend(&legend_area, &legend)
+}
+
+/// RMS and largest errors of the estimate against the truth over `rows` (the logged rows):
+/// position |p̂ − p| (m), velocity |v̂ − v| (m/s), attitude the angle of the rotation between
+/// the estimated and the true attitude (rad). None without rows.
+pub fn estimate_errors(rows: &[LogRow]) -> Option<serde_json::Value> {
+    if rows.is_empty() {
+        return None;
+    }
+    let d = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let mut acc = [(0.0_f64, 0.0_f64); 3];
+    for r in rows {
+        let (ra, rb) = (rotation_zyx(r.euler), rotation_zyx(r.est.euler));
+        // trace(Raᵀ Rb) = 1 + 2 cos θ.
+        let tr: f64 = (0..3)
+            .map(|i| (0..3).map(|j| ra[j][i] * rb[j][i]).sum::<f64>())
+            .sum();
+        let att = ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos();
+        for (a, e) in acc
+            .iter_mut()
+            .zip([d(r.est.pos, r.pos), d(r.est.vel, r.vel), att])
+        {
+            a.0 += e * e;
+            a.1 = a.1.max(e);
+        }
+    }
+    let n = rows.len() as f64;
+    let entry = |(sq, max): (f64, f64)| serde_json::json!({ "rms": (sq / n).sqrt(), "max": max });
+    Some(serde_json::json!({
+        "samples": rows.len(),
+        "position_m": entry(acc[0]),
+        "velocity_mps": entry(acc[1]),
+        "attitude_rad": entry(acc[2]),
+    }))
+}
+
+/// R = R_z(ψ) R_y(θ) R_x(φ) of Euler angles [φ, θ, ψ] (eq. 1), rows of the matrix.
+fn rotation_zyx(e: [f64; 3]) -> [[f64; 3]; 3] {
+    let (sf, cf) = e[0].sin_cos();
+    let (st, ct) = e[1].sin_cos();
+    let (sp, cp) = e[2].sin_cos();
+    [
+        [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
+        [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
+        [-st, ct * sf, ct * cf],
+    ]
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;

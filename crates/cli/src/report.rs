@@ -151,6 +151,9 @@ pub fn render(input: &ReportInput) -> String {
     h.push_str("<h2 id=\"results\">Results</h2>\n");
     h.push_str(&results_table(s.get("acceptance")));
     let metrics = s.get("metrics").unwrap_or(&Value::Null);
+    if let Some(e) = s.get("estimate_errors") {
+        h.push_str(&estimate_errors_table(e));
+    }
     h.push_str("<h2 id=\"metrics\">Tracking by mode</h2>\n");
     h.push_str(&segments_table(metrics.get("segments")));
     h.push_str("<h2 id=\"switches\">Switches</h2>\n");
@@ -217,6 +220,40 @@ fn num_cell(v: Option<&Value>) -> String {
 
 fn text_of<'a>(v: &'a Value, key: &str) -> &'a str {
     v.get(key).and_then(Value::as_str).unwrap_or("")
+}
+
+/// The estimate's errors against the truth (`summary.json` `estimate_errors`, written when the
+/// estimate can differ from the truth): RMS and largest of position, velocity and attitude.
+fn estimate_errors_table(e: &Value) -> String {
+    let mut h = String::from(
+        "<h3>Estimate against truth</h3>\n<table>\n<tr><th>error</th><th>RMS</th><th>max</th>\
+         <th>unit</th></tr>\n",
+    );
+    for (key, label, unit, scale) in [
+        ("position_m", "position |p̂ − p|", "m", 1.0),
+        ("velocity_mps", "velocity |v̂ − v|", "m/s", 1.0),
+        (
+            "attitude_rad",
+            "attitude (rotation angle)",
+            "°",
+            180.0 / std::f64::consts::PI,
+        ),
+    ] {
+        let get = |f: &str| e[key][f].as_f64().map_or(f64::NAN, |v| v * scale);
+        let _ = writeln!(
+            h,
+            "<tr><th>{label}</th><td>{:.4}</td><td>{:.4}</td><td>{unit}</td></tr>",
+            get("rms"),
+            get("max")
+        );
+    }
+    let n = e["samples"].as_u64().unwrap_or(0);
+    let _ = writeln!(
+        h,
+        "</table>\n<p>Over the {n} logged rows (figure <a href=\"#fig_estimate\">estimate \
+         against truth</a>).</p>"
+    );
+    h
 }
 
 /// The headline table: each acceptance quantity with its meaning, value, unit and bound.

@@ -387,12 +387,30 @@ pub fn run_flown_by(
                 )])
             },
         );
+        let mut fig8 = fig8;
+        let mut estimate_errors = None;
+        if estimate_differs(scenario) {
+            // The estimate against the truth, with the sensor samples, and its errors.
+            let fig = figures::EstimateFigure { input: &input };
+            let svg = crate::chart::write_svg_and_png(&fig, &out)?;
+            if let Ok(v) = fig8.as_mut() {
+                v.push((
+                    figures::EstimateFigure::STEM,
+                    figures::EstimateFigure::TITLE,
+                    svg,
+                ));
+            }
+            estimate_errors = figures::estimate_errors(&rows);
+        }
         let figs = figs?;
         toml?;
         let fig8 = fig8?;
         let mut summary = summary_json(&result, loaded, args.log_every, log_rows)?;
         for (name, value) in extra {
             summary[name] = value;
+        }
+        if let Some(e) = estimate_errors {
+            summary["estimate_errors"] = e;
         }
         let page = report::render(&ReportInput {
             scenario: &scenario.name,

@@ -951,9 +951,19 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
     let dir = common::scratch("ulog-groundtruth");
     let scenario =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/forest_fire_sensors.toml");
+    // log.csv at 100 Hz (every 10th step): the fixes, delivered 50 ms after their 10 Hz
+    // measurement, fall on its rows (at the default 50 Hz only one in five would).
     let o = common::supertwist(
         &dir,
-        &["run", scenario.to_str().unwrap(), "--out", "o", "-q"],
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            "o",
+            "-q",
+            "--log-every",
+            "10",
+        ],
     );
     let (out, err) = common::text(&o);
     assert!(o.status.success(), "{out}\n{err}");
@@ -1084,11 +1094,12 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
         "hgt_test_ratio",
         "hdg_test_ratio",
     ] {
+        // NaN only before the first fusion (the sample at t = 0).
         let v = es(f);
-        assert!(v.iter().all(|r| r.is_finite() && *r >= 0.0), "{f}: {v:?}");
+        assert!(v[1..].iter().all(|r| r.is_finite() && *r >= 0.0), "{f}");
         let below = v.iter().filter(|r| **r <= 1.0).count();
         assert!(below * 100 >= 95 * n, "{f}: {below} of {n} within the gate");
-        let mean = v.iter().sum::<f64>() / n as f64;
+        let mean = v[1..].iter().sum::<f64>() / (n - 1) as f64;
         assert!(mean > 1e-4 && mean < 0.5, "{f}: mean {mean}");
     }
     assert!(es("pos_horiz_accuracy")

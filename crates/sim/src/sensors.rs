@@ -50,7 +50,8 @@
 //! # Randomness
 //! Each source has its own ChaCha8 stream of the run's seed ([`SensorSuite::new`]):
 //! `ChaCha8Rng::seed_from_u64(seed)` with stream 1 (GPS noise), 2 (GPS random dropouts),
-//! 3 (barometer), 4 (IMU). Turning one source's noise on or off does not change the draws of
+//! 3 (barometer), 4 (IMU), 5 (GPS correlated error), 6 (the filter's IMU), 7 (magnetometer),
+//! 8 (the filter's pad-settled alignment). Turning one source's noise on or off does not change the draws of
 //! the others. Nothing is allocated after construction.
 
 use rand::SeedableRng;
