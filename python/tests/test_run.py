@@ -32,8 +32,10 @@ def test_run_reproduces_the_cli_summary(cli, tmp_path, scenario):
     for key in ("steps", "end_time_s", "motor_force_limit_n", "wind_intervals", "scenario",
                 "origin", "duration_s", "records_dropped", "acceptance"):
         assert flight.summary[key] == expected[key], key
-    # The CLI's own keys on top of ours, and nothing else.
-    assert set(expected) - set(flight.summary) == {"plant_vs_nominal", "total_wall_s"}
+    # The CLI's own keys on top of ours, and nothing else (the report's estimate errors when
+    # the estimate differs from the truth).
+    own = {"plant_vs_nominal", "total_wall_s"} | ({"estimate_errors"} if scenario else set())
+    assert set(expected) - set(flight.summary) == own
 
 
 def _first_difference(a: bytes, b: bytes) -> str:
@@ -62,7 +64,7 @@ def test_the_log_is_the_cli_log_csv_as_arrays(cli, tmp_path):
     n = len(supertwist.LOG_COLUMNS)
     assert list(flight.log)[:n] == list(supertwist.LOG_COLUMNS)
     assert {"est_x", "est_yaw", "gps_x", "baro_z", "accel_z"} <= set(list(flight.log)[n:])
-    assert len(flight.log["t"]) == len(rows) == 801  # t = 0, 0.1, ..., 80 s
+    assert len(flight.log["t"]) == len(rows) == 851  # t = 0, 0.1, ..., 85 s
     for name, col in flight.log.items():
         assert isinstance(col, np.ndarray) and col.shape == (len(rows),), name
         if name == "mode":
@@ -72,7 +74,7 @@ def test_the_log_is_the_cli_log_csv_as_arrays(cli, tmp_path):
         else:
             assert col.tolist() == [float(r[name]) for r in rows], name
     summary = json.loads((tmp_path / "py" / "summary.json").read_text())
-    assert summary["log_rows"] == 801 and summary["log_every"] == 100
+    assert summary["log_rows"] == 851 and summary["log_every"] == 100
 
 
 def test_a_path_a_toml_text_and_a_dict_fly_the_same_flight(tmp_path):

@@ -991,7 +991,7 @@ where
     draw_legend(&legend_area, &legend)
 }
 
-/// RMS and largest errors of the estimate against the truth over `rows` (the logged rows):
+/// RMS and largest errors of the estimate against the truth over `rows` (the figures' rows):
 /// position |p̂ − p| (m), velocity |v̂ − v| (m/s), attitude the angle of the rotation between
 /// the estimated and the true attitude (rad). None without rows.
 pub fn estimate_errors(rows: &[LogRow]) -> Option<serde_json::Value> {

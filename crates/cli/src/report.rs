@@ -250,8 +250,8 @@ fn estimate_errors_table(e: &Value) -> String {
     let n = e["samples"].as_u64().unwrap_or(0);
     let _ = writeln!(
         h,
-        "</table>\n<p>Over the {n} logged rows (figure <a href=\"#fig_estimate\">estimate \
-         against truth</a>).</p>"
+        "</table>\n<p>Over the {n} rows kept for the figures (figure <a \
+         href=\"#fig_estimate\">estimate against truth</a>).</p>"
     );
     h
 }

@@ -1026,7 +1026,7 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
     // measurement, that fix's position; eph its 0.3 m noise.
     let gps_t = log.series("vehicle_gps_position", "timestamp_sample");
     let n = gps_t.len();
-    assert!((790..=812).contains(&n), "{n} GPS samples in 80 s at 10 Hz");
+    assert!((840..=862).contains(&n), "{n} GPS samples in 85 s at 10 Hz");
     assert!(
         log.series("vehicle_gps_position", "eph")
             .iter()
@@ -1051,9 +1051,15 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
     assert!(fixes > 100, "{fixes} fixes matched");
     // The barometer at its 50 Hz, the magnetometer at its 100 Hz, the IMU the model's.
     let baro = log.series("vehicle_air_data", "timestamp").len();
-    assert!((3990..=4010).contains(&baro), "{baro} barometer samples");
+    assert!(
+        (4240..=4260).contains(&baro),
+        "{baro} barometer samples in 85 s"
+    );
     let mag = log.series("vehicle_magnetometer", "timestamp").len();
-    assert!((7990..=8010).contains(&mag), "{mag} magnetometer samples");
+    assert!(
+        (8490..=8510).contains(&mag),
+        "{mag} magnetometer samples in 85 s"
+    );
     for (row, i) in log.matched("sensor_combined", &rows) {
         if row.sensors.imu_t.is_nan() {
             continue;
@@ -1069,8 +1075,8 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
     let es = |f: &str| log.series("estimator_status", f);
     let n = es("timestamp").len();
     assert!(
-        (790..=812).contains(&n),
-        "{n} estimator_status samples in 80 s at 10 Hz"
+        (840..=862).contains(&n),
+        "{n} estimator_status samples in 85 s at 10 Hz"
     );
     for (f, ty) in [
         ("pos_test_ratio", "float"),

@@ -25,9 +25,17 @@ fn scenario() -> Scenario {
     s
 }
 
+/// Noise draws `[sim] seed` 0 to 4: each completes, lands softly and tracks within 0.3 m.
 #[test]
 fn the_mission_on_a_half_metre_gps_completes_lands_softly_and_tracks_within_0_3_m() {
-    let s = scenario();
+    for seed in 0..5 {
+        fly(seed);
+    }
+}
+
+fn fly(seed: u64) {
+    let mut s = scenario();
+    s.sim.seed = seed;
     let mut sensors = SensorSuite::for_scenario(&s);
     let mut sink = MemorySink::with_capacity(100_000);
     let r = run_with_sensors(&s, &mut sensors, &mut sink, RunOptions::default());
@@ -43,7 +51,7 @@ fn the_mission_on_a_half_metre_gps_completes_lands_softly_and_tracks_within_0_3_
     let v = rows[first_ground - 1].vel;
     let touchdown = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     println!(
-        "status {} rmse {rmse:.4} m touchdown {touchdown:.3} m/s at {:.2} s; estimate errors: \
+        "seed {seed}: status {} rmse {rmse:.4} m touchdown {touchdown:.3} m/s at {:.2} s; estimate errors: \
          pos {:.4} m vel {:.4} m/s att {:.4}° (max {:.3}°)",
         r.status,
         rows[first_ground].t,
@@ -52,8 +60,15 @@ fn the_mission_on_a_half_metre_gps_completes_lands_softly_and_tracks_within_0_3_
         e.attitude_rms_rad().to_degrees(),
         e.attitude_max.to_degrees()
     );
-    assert!(r.status.is_completed(), "{}", r.status);
-    assert!(rows.last().unwrap().on_ground, "not landed");
-    assert!(touchdown <= 0.5, "touchdown at {touchdown} m/s");
-    assert!(rmse <= 0.3, "tracking RMSE {rmse} m");
+    assert!(r.status.is_completed(), "seed {seed}: {}", r.status);
+    assert!(rows.last().unwrap().on_ground, "seed {seed}: not landed");
+    assert!(
+        r.events.iter().any(|e| e.text == "landed and disarmed"),
+        "seed {seed}: no landing detected"
+    );
+    assert!(
+        touchdown <= 0.5,
+        "seed {seed}: touchdown at {touchdown} m/s"
+    );
+    assert!(rmse <= 0.3, "seed {seed}: tracking RMSE {rmse} m");
 }
