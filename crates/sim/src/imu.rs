@@ -52,11 +52,12 @@ impl ImuModel {
         (self.gyro_bias, self.accel_bias)
     }
 
-    /// The specific force a still vehicle in `truth`'s attitude measures, with noise and bias,
-    /// m/s² (for the filter's alignment).
-    pub fn at_rest(&mut self, truth: &State) -> Vec3 {
+    /// The mean specific force a still vehicle in `truth`'s attitude measures over
+    /// `average_s` seconds (≥ 1 ms), with the bias and the white noise of that mean
+    /// (density / √average_s), m/s² (for the filter's alignment).
+    pub fn at_rest(&mut self, truth: &State, average_s: f64) -> Vec3 {
         let f = rotation_of(truth).transpose() * Vector3::new(0.0, 0.0, self.gravity);
-        let s = self.cfg.accel_noise_density / 1e-3_f64.sqrt();
+        let s = self.cfg.accel_noise_density / average_s.max(1e-3).sqrt();
         let r = &mut self.rng;
         Vec3::new(
             f.x + self.accel_bias.x + gauss(r, s),

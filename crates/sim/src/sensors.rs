@@ -70,8 +70,10 @@ use crate::scenario::sensors::{
 };
 
 /// How long the navigation filter is taken to have run on the pad before its alignment, s: it
-/// aligns on the mean of the GPS fixes and barometer samples of that time (the receiver is
-/// taken to have been tracking before t = 0), with the matching initial position variance.
+/// aligns on the mean of the GPS fixes, barometer samples and accelerometer samples of that
+/// time (the receiver is taken to have been tracking before t = 0), with the matching initial
+/// position variance. (The accelerometer's mean fixes the tilt within its bias: at a held
+/// heading the filter cannot tell a tilt error from an accelerometer bias.)
 /// Aligning on one noisy fix instead made the estimate jump by the fix noise (up to 0.3 m at
 /// 0.36 m noise) in the first fusions while the vehicle sat on the ground, and the position
 /// loop, holding the take-off point of the first fix, tipped the vehicle at lift-off into a
@@ -591,7 +593,7 @@ impl SensorSuite {
         let fresh = self.gps_fresh && !self.gps_in_dropout;
         if !nav.ekf.health().aligned {
             if fresh {
-                let accel = nav.imu.at_rest(truth);
+                let accel = nav.imu.at_rest(truth, PAD_SETTLE_S);
                 let mag = mag.unwrap_or_else(|| nav.mag.measure(truth));
                 // The mean of the fixes and barometer samples of the pad time: the truth, the
                 // correlated GPS error of now and the baro bias, with the averaged white noise.
