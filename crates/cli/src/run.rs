@@ -171,6 +171,7 @@ pub fn ulog_config(scenario: &Scenario) -> UlogConfig {
         scenario.sensors.baro.noise_m,
     ];
     c.estimate_differs = estimate_differs(scenario);
+    c.estimator = scenario.estimator.kind == supertwist_sim::scenario::sensors::EstimatorKind::Ekf;
     c.rates = match scenario.log.ulog_rates {
         supertwist_sim::scenario::UlogRates::Px4Default => crate::ulog::LogRates::Px4Default,
         supertwist_sim::scenario::UlogRates::Full => crate::ulog::LogRates::Full,
@@ -386,12 +387,30 @@ pub fn run_flown_by(
                 )])
             },
         );
+        let mut fig8 = fig8;
+        let mut estimate_errors = None;
+        if estimate_differs(scenario) {
+            // The estimate against the truth, with the sensor samples, and its errors.
+            let fig = figures::EstimateFigure { input: &input };
+            let svg = crate::chart::write_svg_and_png(&fig, &out)?;
+            if let Ok(v) = fig8.as_mut() {
+                v.push((
+                    figures::EstimateFigure::STEM,
+                    figures::EstimateFigure::TITLE,
+                    svg,
+                ));
+            }
+            estimate_errors = figures::estimate_errors(&rows);
+        }
         let figs = figs?;
         toml?;
         let fig8 = fig8?;
         let mut summary = summary_json(&result, loaded, args.log_every, log_rows)?;
         for (name, value) in extra {
             summary[name] = value;
+        }
+        if let Some(e) = estimate_errors {
+            summary["estimate_errors"] = e;
         }
         let page = report::render(&ReportInput {
             scenario: &scenario.name,
