@@ -50,7 +50,7 @@ fn a_short_run_writes_every_output() {
     assert_eq!(rows[0].t, 0.0);
     assert!(rows
         .windows(2)
-        .all(|w| (w[1].t - w[0].t - 0.01).abs() < 1e-9));
+        .all(|w| (w[1].t - w[0].t - 0.02).abs() < 1e-9));
     assert!((rows.last().unwrap().t - 3.0).abs() < 1e-9);
     assert!(rows.last().unwrap().pos[2] > 0.5, "the vehicle took off");
 
