@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
-use serde_json::{json, Value};
+use serde_json::Value;
 use supertwist_sim::{CsvLayout, CsvSink, LogRow, LogSink, RunOptions, RunResult, SensorSuite};
 
 use crate::convert::{load, Loaded};
@@ -127,35 +127,17 @@ impl LogSink for Sinks<'_> {
     }
 }
 
-/// `summary.json` of the CLI for a run: the engine's result with the status as a name and a
-/// `failure` object, `log_rows`, `log_every`, the scenario's name and origin, `duration_s`,
-/// the acceptance criteria of the metrics and the version (the CLI adds `plant_vs_nominal`
-/// and `total_wall_s`).
+/// `summary.json` of the CLI for a run ([`supertwist_sim::summary::run_summary`]; the CLI adds
+/// `plant_vs_nominal` and `total_wall_s`).
 pub fn summary(result: &RunResult, loaded: &Loaded, log_every: usize, log_rows: u64) -> Value {
-    let mut v = serde_json::to_value(result).unwrap_or(Value::Null);
-    if let Some(map) = v.as_object_mut() {
-        map.remove("t_s");
-        map.remove("cause");
-        map.insert("status".into(), json!(result.status.name()));
-        if let Some((t_s, cause)) = result.status.failure() {
-            map.insert("failure".into(), json!({ "t_s": t_s, "cause": cause }));
-        }
-        map.remove("rows_logged");
-        map.insert("log_rows".into(), json!(log_rows));
-        map.insert("log_every".into(), json!(log_every.max(1)));
-        map.insert("scenario".into(), json!(loaded.scenario.name));
-        map.insert("origin".into(), json!(loaded.origin));
-        map.insert("duration_s".into(), json!(loaded.scenario.duration_s()));
-        map.insert(
-            "acceptance".into(),
-            json!(supertwist_sim::acceptance::criteria(&result.metrics)),
-        );
-        map.insert(
-            "supertwist_version".into(),
-            json!(env!("CARGO_PKG_VERSION")),
-        );
-    }
-    v
+    supertwist_sim::summary::run_summary(
+        result,
+        &loaded.scenario,
+        &loaded.origin,
+        log_every,
+        log_rows,
+    )
+    .unwrap_or(Value::Null)
 }
 
 /// Writes `bytes` to `dir/name` through a temporary file renamed into place.

@@ -27,9 +27,7 @@ use serde_json::{json, Value};
 use std::io::{BufWriter, IsTerminal};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
-use supertwist_sim::{
-    CsvLayout, CsvSink, LogRow, LogSink, RunOptions, RunResult, Scenario, FOREST_FIRE_TOML,
-};
+use supertwist_sim::{CsvSink, LogRow, LogSink, RunOptions, RunResult, Scenario, FOREST_FIRE_TOML};
 
 /// A scenario with the text it was read from.
 #[derive(Clone, Debug)]
@@ -143,18 +141,6 @@ pub fn fly_until_landed(loaded: &mut LoadedScenario) {
     );
 }
 
-/// Whether the controller's estimate can differ from the truth in `scenario`: the navigation
-/// filter runs, or a sensor model is on.
-pub fn estimate_differs(scenario: &Scenario) -> bool {
-    scenario.estimate_differs()
-}
-
-/// The columns of `log.csv` for `scenario`: the estimate and sensor columns only where the
-/// estimate can differ from the truth ([`estimate_differs`]).
-pub fn csv_layout(scenario: &Scenario) -> CsvLayout {
-    scenario.csv_layout()
-}
-
 /// What the ULog sink needs of `scenario`: home, the controller's nominal parameters, gravity,
 /// the magnetic field, the GPS model's accuracy, whether the estimate differs from the truth,
 /// the mission's targets, `[log] ulog_rates`.
@@ -170,7 +156,7 @@ pub fn ulog_config(scenario: &Scenario) -> UlogConfig {
         g.noise_m.hypot(g.correlated_noise_m),
         scenario.sensors.baro.noise_m,
     ];
-    c.estimate_differs = estimate_differs(scenario);
+    c.estimate_differs = scenario.estimate_differs();
     c.estimator = scenario.estimator.kind == supertwist_sim::scenario::sensors::EstimatorKind::Ekf;
     c.rates = match scenario.log.ulog_rates {
         supertwist_sim::scenario::UlogRates::Px4Default => crate::ulog::LogRates::Px4Default,
@@ -286,7 +272,7 @@ pub fn run_flown_by(
     // log.csv and log.ulg, each into a temp file, committed by its writer thread.
     let mut log_file = out.create("log.csv")?;
     let log_path = out.file("log.csv");
-    let csv = CsvSink::with_layout(log_file.take_file(), csv_layout(scenario))
+    let csv = CsvSink::with_layout(log_file.take_file(), scenario.csv_layout())
         .with_context(|| format!("cannot write {}", log_path.display()))?;
     let mut ulog_file = out.create("log.ulg")?;
     let ulog_path = out.file("log.ulg");
@@ -389,7 +375,7 @@ pub fn run_flown_by(
         );
         let mut fig8 = fig8;
         let mut estimate_errors = None;
-        if estimate_differs(scenario) {
+        if scenario.estimate_differs() {
             // The estimate against the truth, with the sensor samples, and its errors.
             let fig = figures::EstimateFigure { input: &input };
             let svg = crate::chart::write_svg_and_png(&fig, &out)?;
@@ -449,46 +435,25 @@ pub fn run_flown_by(
     })
 }
 
-/// `summary.json`: the engine's [`RunResult`] with the status as a name and, when the run did
-/// not complete, a `failure` object `{ "t_s", "cause" }`; plus the scenario's name and origin,
-/// `duration_s`, `log_every` and `log_rows` (rows in `log.csv`). `wall_s` is the simulation's
-/// wall time; `total_wall_s` (added last) covers the whole command up to the summary.
+/// `summary.json`: [`supertwist_sim::summary::run_summary`] (the engine's result regrouped,
+/// the scenario's name and origin, `duration_s`, `log_every`, `log_rows`, the acceptance
+/// criteria) plus `plant_vs_nominal`; `total_wall_s` (added last) covers the whole command up to
+/// the summary.
 pub fn summary_json(
     result: &RunResult,
     loaded: &LoadedScenario,
     log_every: usize,
     log_rows: u64,
 ) -> Result<Value> {
-    let mut v = serde_json::to_value(result).context("cannot serialise the run result")?;
-    let map = v
-        .as_object_mut()
-        .context("the run result does not serialise as an object")?;
-    // The engine flattens its status into the result; regroup it.
-    map.remove("t_s");
-    map.remove("cause");
-    map.insert("status".into(), json!(result.status.name()));
-    if let Some((t_s, cause)) = result.status.failure() {
-        map.insert("failure".into(), json!({ "t_s": t_s, "cause": cause }));
-    }
-    // The engine counted the rows it gave the tee (every step); the CSV has `log_rows`.
-    map.remove("rows_logged");
-    map.insert("log_rows".into(), json!(log_rows));
-    map.insert("log_every".into(), json!(log_every.max(1)));
-    map.insert("scenario".into(), json!(loaded.scenario.name));
-    map.insert("origin".into(), json!(loaded.origin));
-    map.insert("duration_s".into(), json!(loaded.scenario.duration_s()));
-    map.insert(
-        "plant_vs_nominal".into(),
-        json!(plant_vs_nominal(&loaded.scenario)),
-    );
-    map.insert(
-        "acceptance".into(),
-        json!(supertwist_sim::acceptance::criteria(&result.metrics)),
-    );
-    map.insert(
-        "supertwist_version".into(),
-        json!(env!("CARGO_PKG_VERSION")),
-    );
+    let mut v = supertwist_sim::summary::run_summary(
+        result,
+        &loaded.scenario,
+        &loaded.origin,
+        log_every,
+        log_rows,
+    )
+    .context("cannot serialise the run result")?;
+    v["plant_vs_nominal"] = json!(plant_vs_nominal(&loaded.scenario));
     Ok(v)
 }
 

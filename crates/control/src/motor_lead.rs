@@ -254,13 +254,8 @@ impl MotorLead {
         })
     }
 
-    /// [`Self::step`] without the clamp to the rotor-speed range: L applied to any four
-    /// signals.
-    pub fn step_unclamped(&mut self, p: &NominalParams, desired: [Real; 4], dt: Real) -> [Real; 4] {
-        self.lead(p, desired, desired.iter().all(|w| w.is_finite()), dt)
-    }
-
-    /// [`Self::step_unclamped`], told whether `desired` is finite.
+    /// L applied to `desired` (the step of [`Self::step`] before its clamps), told whether
+    /// `desired` is finite.
     #[inline]
     fn lead(&mut self, p: &NominalParams, desired: [Real; 4], finite: bool, dt: Real) -> [Real; 4] {
         let wn = p.motor_natural_freq;

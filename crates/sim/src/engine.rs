@@ -779,22 +779,7 @@ impl<'a> Simulation<'a> {
             self.sensors
                 .estimate(t, self.plant.state(), &mut self.estimate);
         }
-        let inputs = RowInputs {
-            estimate: &self.estimate,
-            sticks: self.inputs.as_ref().map(|i| i.sticks),
-            cmd: &self.cmd,
-            samples: self.sensors.samples(),
-        };
-        fill_row(
-            &mut self.row,
-            t,
-            &self.plant,
-            &self.telemetry,
-            &self.wind,
-            &inputs,
-            self.battery.as_ref(),
-        );
-        self.metrics.observe(&self.row);
+        self.observe(t);
     }
 
     /// The controller update of the current step if it is due (and the run has not failed),
@@ -807,6 +792,12 @@ impl<'a> Simulation<'a> {
             self.update_controller(k, t);
             self.updated = true;
         }
+        self.observe(t);
+    }
+
+    /// The row of the step at `t` s, from the plant, the telemetry and the estimate as they
+    /// stand, which goes to the metrics.
+    fn observe(&mut self, t: f64) {
         let inputs = RowInputs {
             estimate: &self.estimate,
             sticks: self.inputs.as_ref().map(|i| i.sticks),

@@ -29,6 +29,7 @@ pub mod scenario;
 pub mod schedule;
 pub mod sensors;
 pub mod status;
+pub mod summary;
 
 pub use engine::{run, run_with_sensors, EventRecord, RunOptions, RunResult, Simulation};
 pub use log::{
