@@ -213,6 +213,10 @@ struct PilCmd {
     /// The QEMU binary.
     #[arg(long, value_name = "FILE", default_value = "qemu-system-arm")]
     qemu: PathBuf,
+    /// How frames reach the firmware: semihosting pipes (fast) or USART1 on stdio (as a board
+    /// is wired; about 1.3 ms per lock step under QEMU).
+    #[arg(long, value_enum, default_value_t = supertwist_cli::pil::Transport::Semihosting)]
+    transport: supertwist_cli::pil::Transport,
     /// Write one log row every N plant steps (the last instant is always written).
     #[arg(long, value_name = "N", default_value_t = 1,
           value_parser = clap::value_parser!(u64).range(1..))]
@@ -543,6 +547,7 @@ fn cmd_pil(c: PilCmd) -> Result<ExitCode> {
             firmware: c.firmware,
             host_f32: c.host_f32,
             qemu: c.qemu,
+            transport: c.transport,
         },
     )?;
     let r = &outcome.result;

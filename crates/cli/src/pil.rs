@@ -4,7 +4,9 @@
 //! # What runs where
 //! - The **firmware** (`firmware/stm32f405`, the ELF [`DEFAULT_FIRMWARE`]) is the control crate
 //!   compiled in f32 for `thumbv7em-none-eabihf`. QEMU runs it with `-icount`, its USART1 on
-//!   QEMU's stdio (pipes).
+//!   QEMU's stdio (pipes). After the firmware's `Hello` on the USART, the session moves by
+//!   default to two named pipes served by ARM semihosting ([`Transport`]), a frame per trap:
+//!   the USART model takes one byte per pass of QEMU's main loop.
 //! - The **host twin** (`firmware/host-f32`, [`DEFAULT_HOST_F32`]) is the same device code,
 //!   also in f32, compiled for this machine. It gets every frame the firmware gets, so
 //!   `max_command_diff_rads` compares the two builds of one controller on identical inputs.
@@ -50,7 +52,7 @@
 
 use std::io::{BufReader, Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread;
@@ -99,6 +101,31 @@ pub struct PilArgs {
     pub host_f32: Option<PathBuf>,
     /// The QEMU binary (default `qemu-system-arm` on the PATH).
     pub qemu: PathBuf,
+    /// How frames reach the firmware after its Hello.
+    pub transport: Transport,
+}
+
+/// The link between the simulator and the firmware under QEMU.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Transport {
+    /// ARM semihosting through two named pipes (`SYS_READ`/`SYS_WRITE`, a frame per call),
+    /// after the Hello on USART1. QEMU runs with `-semihosting-config enable=on,target=native`
+    /// in a temporary directory that holds the pipes. Linux and other Unix hosts only.
+    #[default]
+    Semihosting,
+    /// USART1 on QEMU's stdio for the whole session, as a board would be wired. QEMU's STM32
+    /// USART model takes one byte per pass of its main loop: about 1.3 ms per lock step.
+    Usart,
+}
+
+impl Transport {
+    /// The name in summary.json and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Transport::Semihosting => "semihosting",
+            Transport::Usart => "usart",
+        }
+    }
 }
 
 /// The repository root this binary was built from (the firmware's default paths are under it).
@@ -143,12 +170,21 @@ pub fn host_f32_path(path: Option<&Path>) -> Result<PathBuf> {
     )
 }
 
+/// Frames to a device.
+type FrameOut = Box<dyn Write + Send>;
+/// Frames from a device.
+type FrameIn = BufReader<Box<dyn Read + Send>>;
+
 /// One device on the other end of a pipe: the firmware under QEMU, or the host twin.
 struct Device {
     name: &'static str,
     child: Arc<Mutex<Child>>,
-    stdin: ChildStdin,
-    stdout: BufReader<ChildStdout>,
+    /// Frames to the device: its stdin, or the semihosting pipe.
+    stdin: FrameOut,
+    /// Frames from the device: its stdout, or the semihosting pipe.
+    stdout: FrameIn,
+    /// The stdio pipes, kept open once the session moved to semihosting.
+    _serial: Option<(FrameOut, FrameIn)>,
     reader: FrameReader,
     body: [u8; MAX_BODY],
     frame: [u8; MAX_FRAME],
@@ -167,8 +203,9 @@ impl Device {
             .stderr(Stdio::piped())
             .spawn()
             .with_context(|| format!("cannot start {name} ({:?})", cmd.get_program()))?;
-        let stdin = child.stdin.take().context("no stdin pipe")?;
-        let stdout = BufReader::with_capacity(4096, child.stdout.take().context("no stdout")?);
+        let stdin: Box<dyn Write + Send> = Box::new(child.stdin.take().context("no stdin pipe")?);
+        let stdout: Box<dyn Read + Send> = Box::new(child.stdout.take().context("no stdout")?);
+        let stdout = BufReader::with_capacity(4096, stdout);
         let child = Arc::new(Mutex::new(child));
         let timed_out = Arc::new(AtomicBool::new(false));
         let busy_since = Arc::new(Mutex::new(None::<Instant>));
@@ -199,6 +236,7 @@ impl Device {
             child,
             stdin,
             stdout,
+            _serial: None,
             reader: FrameReader::new(),
             body: [0; MAX_BODY],
             frame: [0; MAX_FRAME],
@@ -253,6 +291,53 @@ impl Device {
         };
         *self.busy_since.lock().unwrap_or_else(|e| e.into_inner()) = None;
         open_body(&self.reader.body()[..m]).context("a checked frame failed its check")
+    }
+
+    /// Moves the session to the semihosting pipes in `dir` (see
+    /// [`supertwist_pil_proto::transport::SEMIHOSTING`]): asks the firmware over the serial
+    /// link, opens the pipes in the firmware's order, and expects its `Ack` on them.
+    #[cfg(unix)]
+    fn move_to_semihosting(&mut self, dir: &Path) -> Result<()> {
+        use std::fs::{File, OpenOptions};
+        use supertwist_pil_proto::transport;
+        self.send(Msg::Transport, |w| w.u8(transport::SEMIHOSTING))?;
+        let to_dev = dir.join(transport::SEMIHOSTING_TO_DEVICE);
+        let to_host = dir.join(transport::SEMIHOSTING_TO_HOST);
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (a, b) = (to_dev.clone(), to_host.clone());
+        // Opening one end of a named pipe blocks until the other end is opened: in a thread,
+        // so that a firmware that never opens them ends in an error, not a hang.
+        thread::spawn(move || {
+            let pipes = OpenOptions::new()
+                .write(true)
+                .open(&a)
+                .and_then(|w| File::open(&b).map(|r| (w, r)));
+            let _ = tx.send(pipes);
+        });
+        let (w, r) = match rx.recv_timeout(Duration::from_secs_f64(REPLY_TIMEOUT_S)) {
+            Ok(p) => p.with_context(|| format!("{}: cannot open {}", self.name, dir.display()))?,
+            Err(_) => {
+                // Unblock the opener: a read-write open of a pipe never waits (Linux), and
+                // stands for the missing end until the opener is done.
+                let rw = |p: &Path| OpenOptions::new().read(true).write(true).open(p);
+                let _held = (rw(&to_dev), rw(&to_host));
+                let _ = rx.recv();
+                let tail = self.stderr_tail();
+                bail!(
+                    "{}: it did not open the semihosting pipes in {} within {REPLY_TIMEOUT_S} s \
+                     (QEMU needs -semihosting-config enable=on,target=native; a firmware \
+                     without semihosting answers on its serial link){tail}",
+                    self.name,
+                    dir.display()
+                );
+            }
+        };
+        let reader: Box<dyn Read + Send> = Box::new(r);
+        let old_in = std::mem::replace(&mut self.stdin, Box::new(w));
+        let old_out = std::mem::replace(&mut self.stdout, BufReader::with_capacity(4096, reader));
+        self._serial = Some((old_in, old_out));
+        self.reader = FrameReader::new();
+        self.expect_ack("the semihosting transport")
     }
 
     /// Expects an `Ack` with code Ok.
@@ -543,6 +628,7 @@ fn fly(
     fw: &mut Device,
     twin: &mut Device,
     elf: &Path,
+    transport: Transport,
 ) -> Result<Flown> {
     let mut sensors = supertwist_sim::SensorSuite::for_scenario(scenario);
     let mut sim = match Simulation::with_sensors(scenario, &mut sensors) {
@@ -563,12 +649,19 @@ fn fly(
     let flight_wall_s = start.elapsed().as_secs_f64();
     let stats = fw.stats()?;
     let result = sim.finish();
-    let pil = pil_json(&stats, &mut m, flight_wall_s, result.steps, elf);
+    let pil = pil_json(&stats, &mut m, flight_wall_s, result.steps, elf, transport);
     Ok((result, vec![("pil".to_string(), pil)]))
 }
 
 /// The `pil` object of summary.json (see the module documentation).
-fn pil_json(s: &Stats, m: &mut Measured, flight_wall_s: f64, steps: u64, elf: &Path) -> Value {
+fn pil_json(
+    s: &Stats,
+    m: &mut Measured,
+    flight_wall_s: f64,
+    steps: u64,
+    elf: &Path,
+    transport: Transport,
+) -> Value {
     let cal_ticks = s.calibration_ticks.saturating_sub(s.overhead_ticks).max(1) as f64;
     let per_tick = s.calibration_instructions as f64 / cal_ticks;
     let insn = |t: u32| (t.saturating_sub(s.overhead_ticks) as f64 * per_tick).round();
@@ -587,6 +680,7 @@ fn pil_json(s: &Stats, m: &mut Measured, flight_wall_s: f64, steps: u64, elf: &P
         "firmware": elf.display().to_string(),
         "machine": "qemu-system-arm -M netduinoplus2 (STM32F405, Cortex-M4F)",
         "icount_shift": ICOUNT_SHIFT,
+        "transport": transport.name(),
         "updates": s.updates,
         "instructions_per_update": {
             "median": med,
@@ -631,6 +725,8 @@ pub fn pil(loaded: &LoadedScenario, args: &PilArgs) -> Result<RunOutcome> {
         );
     }
     let elf = firmware_path(args.firmware.as_deref())?;
+    // QEMU may run in the pipes' directory: absolute paths only.
+    let elf = std::fs::canonicalize(&elf).unwrap_or(elf);
     let twin_path = host_f32_path(args.host_f32.as_deref())?;
     let mut qemu = Command::new(&args.qemu);
     qemu.args(["-M", "netduinoplus2", "-nographic", "-monitor", "none"])
@@ -639,9 +735,81 @@ pub fn pil(loaded: &LoadedScenario, args: &PilArgs) -> Result<RunOutcome> {
         .arg(format!("shift={ICOUNT_SHIFT},align=off"))
         .arg("-kernel")
         .arg(&elf);
+    let pipes = match args.transport {
+        Transport::Semihosting => {
+            let dir = PipeDir::new()?;
+            qemu.args(["-semihosting-config", "enable=on,target=native"])
+                .current_dir(&dir.0);
+            Some(dir)
+        }
+        Transport::Usart => None,
+    };
     let mut fw = Device::spawn("the firmware (QEMU)", qemu)?;
+    if let Some(dir) = &pipes {
+        semihosting(&mut fw, &dir.0)?;
+    }
     let mut twin = Device::spawn("the host f32 twin", Command::new(&twin_path))?;
+    let transport = args.transport;
     run_flown_by(loaded, &args.run, |scenario, sink, options| {
-        fly(scenario, sink, options, &mut fw, &mut twin, &elf)
+        fly(scenario, sink, options, &mut fw, &mut twin, &elf, transport)
     })
+}
+
+#[cfg(unix)]
+fn semihosting(fw: &mut Device, dir: &Path) -> Result<()> {
+    fw.move_to_semihosting(dir)
+}
+
+#[cfg(not(unix))]
+fn semihosting(_: &mut Device, _: &Path) -> Result<()> {
+    bail!("the semihosting transport needs named pipes (a Unix host): use --transport usart")
+}
+
+/// A fresh temporary directory with the two semihosting pipes, removed on drop.
+struct PipeDir(PathBuf);
+
+impl PipeDir {
+    fn new() -> Result<PipeDir> {
+        static NEXT: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+        let n = NEXT.fetch_add(1, Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("supertwist-pil-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create the directory {}", dir.display()))?;
+        let d = PipeDir(dir);
+        for name in [
+            supertwist_pil_proto::transport::SEMIHOSTING_TO_DEVICE,
+            supertwist_pil_proto::transport::SEMIHOSTING_TO_HOST,
+        ] {
+            mkfifo(&d.0.join(name))?;
+        }
+        Ok(d)
+    }
+}
+
+impl Drop for PipeDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+#[cfg(unix)]
+fn mkfifo(path: &Path) -> Result<()> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(path.as_os_str().as_bytes())
+        .with_context(|| format!("a NUL byte in the path {}", path.display()))?;
+    // SAFETY: a valid NUL-terminated path; mkfifo only reads it.
+    if unsafe { libc::mkfifo(c.as_ptr(), 0o600) } != 0 {
+        let e = std::io::Error::last_os_error();
+        bail!("cannot make the named pipe {}: {e}", path.display());
+    }
+    Ok(())
+}
+
+#[cfg(not(unix))]
+fn mkfifo(path: &Path) -> Result<()> {
+    bail!(
+        "cannot make the named pipe {}: not a Unix host",
+        path.display()
+    )
 }

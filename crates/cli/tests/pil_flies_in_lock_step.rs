@@ -3,8 +3,9 @@
 //! of `run`, one firmware update per controller step, the firmware in the same mode as the
 //! simulator's controller at every update, rotor commands within 1e-3 rad/s of the host f32
 //! build on the same inputs, a stack high-water mark within 16 KiB, and instruction counts,
-//! flash and RAM reported. The whole 80 s mission (ignored by default: about three minutes)
-//! completes its mission within the host run's acceptance bounds.
+//! flash and RAM reported. The whole 80 s mission completes its mission within the host run's
+//! acceptance bounds. Frames go over semihosting pipes by default; over the USART (as a board is
+//! wired) the same flight gives the same log, byte for byte.
 //!
 //! Under CI (`CI=true`) a missing QEMU or firmware fails the test; elsewhere a missing firmware
 //! is built here (`cargo build` in `firmware/`), and a missing QEMU skips it with a message.
@@ -79,9 +80,9 @@ fn qemu_present() -> bool {
     ok
 }
 
-/// Flies the forest-fire scenario for `duration_s` (None: as it is) under `pil`; returns the
-/// output directory's summary.
-fn fly(name: &str, duration_s: Option<f64>) -> (PathBuf, serde_json::Value) {
+/// Flies the forest-fire scenario for `duration_s` (None: as it is) under `pil` with frames over
+/// `transport`; returns the output directory and its summary.
+fn fly(name: &str, duration_s: Option<f64>, transport: &str) -> (PathBuf, serde_json::Value) {
     let (elf, twin) = firmware();
     let dir = scratch(name);
     let mut scenario = supertwist_sim::Scenario::forest_fire();
@@ -101,6 +102,8 @@ fn fly(name: &str, duration_s: Option<f64>) -> (PathBuf, serde_json::Value) {
             elf.to_str().unwrap(),
             "--host-f32",
             twin.to_str().unwrap(),
+            "--transport",
+            transport,
         ],
     );
     let (out, err) = text(&o);
@@ -165,8 +168,9 @@ fn ten_seconds_of_the_mission_fly_in_lock_step_with_the_firmware() {
     if !qemu_present() {
         return;
     }
-    let (od, s) = fly("pil-10s", Some(10.0));
+    let (od, s) = fly("pil-10s", Some(10.0), "semihosting");
     check_pil(&s, 10_000);
+    assert_eq!(s["pil"]["transport"], "semihosting");
     // The outputs of `run`.
     for file in [
         "log.csv",
@@ -183,15 +187,33 @@ fn ten_seconds_of_the_mission_fly_in_lock_step_with_the_firmware() {
     assert!(rmse <= 0.10, "autonomous tracking RMSE {rmse} m");
 }
 
-/// The whole default mission (80 s): run with `cargo test -p supertwist --test
-/// pil_flies_in_lock_step -- --ignored`.
 #[test]
-#[ignore = "the 80 s mission takes about three minutes in QEMU"]
+fn the_usart_transport_flies_the_same_log_as_semihosting() {
+    if !qemu_present() {
+        return;
+    }
+    // Over the USART every byte takes a pass of QEMU's main loop: a short flight.
+    let (od_usart, s_usart) = fly("pil-usart", Some(0.5), "usart");
+    check_pil(&s_usart, 500);
+    assert_eq!(s_usart["pil"]["transport"], "usart");
+    let (od_semi, s_semi) = fly("pil-semi", Some(0.5), "semihosting");
+    check_pil(&s_semi, 500);
+    let log = |d: &Path| std::fs::read(d.join("log.csv")).expect("log.csv");
+    assert!(
+        log(&od_usart) == log(&od_semi),
+        "the transport changed the flight: {} and {} differ",
+        od_usart.display(),
+        od_semi.display()
+    );
+}
+
+/// The whole default mission (80 s; about 10 s over semihosting).
+#[test]
 fn the_whole_mission_completes_within_the_acceptance_bounds() {
     if !qemu_present() {
         return;
     }
-    let (_, s) = fly("pil-full", None);
+    let (_, s) = fly("pil-full", None, "semihosting");
     check_pil(&s, 80_000);
     let events: Vec<&str> = s["events"]
         .as_array()

@@ -29,6 +29,11 @@
 //! 4. At the end the host sends [`Msg::StatsRequest`] and gets [`Msg::Stats`] (stack high-water,
 //!    flash and RAM sizes, the tick calibration).
 //!
+//! Optionally, between 1 and 2, the host sends [`Msg::Transport`] to move the rest of the
+//! session off the serial link, whose emulated receive register takes one byte per pass of
+//! QEMU's main loop. The device answers with `Ack` Ok on the new transport,
+//! or with `Ack` [`AckCode::BadValue`] on the serial link if it does not offer the one asked.
+//!
 //! # Payloads
 //! - `Hello` (0x80): `version: u8`.
 //! - `Config` (0x01): [`CONFIG_FLOATS`] × `f32` in the order of [`config_index`], then
@@ -37,6 +42,7 @@
 //! - `Start` (0x03): empty.
 //! - `Step` (0x04): [`StepIn`].
 //! - `StatsRequest` (0x05): empty.
+//! - `Transport` (0x06): `kind: u8`, one of [`transport`].
 //! - `Ack` (0x81): `code: u8` ([`AckCode`]), `detail: u16` (e.g. the offending item's index).
 //! - `StepReply` (0x82): [`StepOut`].
 //! - `Stats` (0x83): [`Stats`].
@@ -52,6 +58,20 @@ pub const MAX_BODY: usize = 256;
 /// Largest encoded frame: COBS adds one byte per 254 and one at the start, plus the 0x00.
 pub const MAX_FRAME: usize = MAX_BODY + MAX_BODY / 254 + 2;
 
+/// The transports a [`Msg::Transport`] may ask for.
+pub mod transport {
+    /// ARM semihosting (`BKPT 0xAB`, QEMU's `-semihosting-config enable=on,target=native`):
+    /// the device opens [`SEMIHOSTING_TO_DEVICE`] for reading (`SYS_OPEN` mode "rb"), then
+    /// [`SEMIHOSTING_TO_HOST`] for writing (mode "wb"), both relative to the emulator's working
+    /// directory, where the host has made them as named pipes; frames then move with `SYS_READ`
+    /// and `SYS_WRITE`, many bytes per call. The host opens the two pipes in the same order.
+    pub const SEMIHOSTING: u8 = 1;
+    /// The pipe the host writes and the device reads.
+    pub const SEMIHOSTING_TO_DEVICE: &str = "pil_to_device";
+    /// The pipe the device writes and the host reads.
+    pub const SEMIHOSTING_TO_HOST: &str = "pil_to_host";
+}
+
 /// Message types (the first body byte).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
@@ -66,6 +86,9 @@ pub enum Msg {
     Step = 0x04,
     /// Host → device: ask for [`Msg::Stats`].
     StatsRequest = 0x05,
+    /// Host → device, before `Config`: move the session to another transport (see
+    /// [`transport`]). Answered by `Ack` on the new transport, or on the old one if refused.
+    Transport = 0x06,
     /// Device → host, once after reset.
     Hello = 0x80,
     /// Device → host: the answer to `Config`, `MissionItem`, `Start` and to bad frames.
@@ -85,6 +108,7 @@ impl Msg {
             0x03 => Msg::Start,
             0x04 => Msg::Step,
             0x05 => Msg::StatsRequest,
+            0x06 => Msg::Transport,
             0x80 => Msg::Hello,
             0x81 => Msg::Ack,
             0x82 => Msg::StepReply,

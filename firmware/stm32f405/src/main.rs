@@ -4,6 +4,14 @@
 //! QEMU's `netduinoplus2` machine), driven by registers; the protocol is
 //! `supertwist-pil-proto`'s. No heap; the controller is a `static` built in place.
 //!
+//! On the host's [`Msg::Transport`] request the session moves to ARM semihosting: two named
+//! pipes opened with `SYS_OPEN` and read and written with `SYS_READ`/`SYS_WRITE`, a whole frame
+//! per call. QEMU's STM32 USART takes one byte per pass of its main loop, which made a lock-step
+//! exchange of ~110 bytes cost about 1.3 ms of wall time; semihosting calls trap straight into
+//! the emulator. Only `supertwist pil` asks for it (QEMU started with
+//! `-semihosting-config enable=on,target=native`): on a board without a debugger a `BKPT`
+//! would fault, so the USART stays the default.
+//!
 //! Measurements:
 //! - **ticks per update**: SysTick on the processor clock (CLKSOURCE = 1), 24 bits, read before
 //!   and after the `update` call. Under `qemu-system-arm -icount shift=N` the processor clock
@@ -25,7 +33,9 @@ use cortex_m::peripheral::{syst::SystClkSource, SYST};
 use cortex_m_rt::entry;
 use panic_halt as _;
 use supertwist_pil_core::{Device, Platform, Storage};
-use supertwist_pil_proto::{FrameReader, Pushed, MAX_FRAME};
+use supertwist_pil_proto::{
+    open_body, transport, AckCode, FrameReader, Msg, Pushed, Writer, MAX_BODY, MAX_FRAME,
+};
 
 /// USART1 register block base (STM32F405 reference manual RM0090, memory map).
 const USART1: usize = 0x4001_1000;
@@ -178,6 +188,161 @@ impl Platform for Stm32 {
     }
 }
 
+/// ARM semihosting operation numbers (ARM "Semihosting for AArch32 and AArch64", 2.0).
+const SYS_OPEN: u32 = 0x01;
+const SYS_WRITE: u32 = 0x05;
+const SYS_READ: u32 = 0x06;
+/// `SYS_OPEN` modes: "rb" and "wb".
+const MODE_READ_BINARY: u32 = 1;
+const MODE_WRITE_BINARY: u32 = 5;
+
+/// One semihosting call: operation `op`, parameter block `args`; returns r0.
+///
+/// # Safety
+/// Needs a debugger or emulator that serves semihosting (else `BKPT` faults); `args` must point
+/// to the parameter block `op` expects, and any buffers it names must be valid for the call.
+unsafe fn semihost(op: u32, args: *const u32) -> i32 {
+    let r: u32;
+    // SAFETY: as the function's contract says; the host reads `args` and may write the buffers
+    // it names, so memory is not declared untouched.
+    unsafe {
+        asm!("bkpt #0xab", inout("r0") op => r, in("r1") args, options(nostack));
+    }
+    r as i32
+}
+
+/// Opens a host file by name with a `SYS_OPEN` mode; the handle, or `None`.
+fn semihost_open(name: &str, mode: u32) -> Option<u32> {
+    let mut path = [0u8; 32];
+    if name.len() >= path.len() {
+        return None;
+    }
+    path[..name.len()].copy_from_slice(name.as_bytes());
+    let args = [path.as_ptr() as u32, mode, name.len() as u32];
+    // SAFETY: a NUL-terminated name and its length; only sent once the host asked for it.
+    let h = unsafe { semihost(SYS_OPEN, args.as_ptr()) };
+    (h >= 0).then_some(h as u32)
+}
+
+/// A byte link the protocol runs over.
+trait Link {
+    /// Blocks until at least one byte came; returns how many were put in `buf`.
+    fn read(&mut self, buf: &mut [u8]) -> usize;
+    fn write(&mut self, bytes: &[u8]);
+}
+
+/// USART1, one byte per call.
+struct Usart;
+
+impl Link for Usart {
+    fn read(&mut self, buf: &mut [u8]) -> usize {
+        buf[0] = usart_read();
+        1
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        usart_write(bytes)
+    }
+}
+
+/// Two semihosting file handles (see the module documentation).
+struct Semihosting {
+    rx: u32,
+    tx: u32,
+}
+
+impl Link for Semihosting {
+    fn read(&mut self, buf: &mut [u8]) -> usize {
+        loop {
+            let args = [self.rx, buf.as_mut_ptr() as u32, buf.len() as u32];
+            // SAFETY: `buf` is valid for `buf.len()` bytes of writing during the call.
+            let not_read = unsafe { semihost(SYS_READ, args.as_ptr()) };
+            // SYS_READ returns the number of bytes *not* read; all of them means end of file
+            // (the host closed its end) or an error: then wait for the watchdog's reset.
+            let n = buf.len().saturating_sub(not_read.max(0) as usize);
+            if n > 0 {
+                return n;
+            }
+        }
+    }
+    fn write(&mut self, mut bytes: &[u8]) {
+        while !bytes.is_empty() {
+            let args = [self.tx, bytes.as_ptr() as u32, bytes.len() as u32];
+            // SAFETY: `bytes` is valid for reading during the call.
+            let not_written = unsafe { semihost(SYS_WRITE, args.as_ptr()) };
+            let done = bytes.len().saturating_sub(not_written.max(0) as usize);
+            if done == 0 {
+                return;
+            }
+            bytes = &bytes[done..];
+        }
+    }
+}
+
+/// Answers a `Transport` frame: the semihosting link if asked for and opened, else `None`
+/// (after a refusal sent over `usart`).
+fn switch_transport(
+    payload: &[u8],
+    usart: &mut Usart,
+    out: &mut [u8; MAX_FRAME],
+) -> Option<Semihosting> {
+    let mut body = [0u8; MAX_BODY];
+    let link = if payload == [transport::SEMIHOSTING] {
+        semihost_open(transport::SEMIHOSTING_TO_DEVICE, MODE_READ_BINARY).and_then(|rx| {
+            semihost_open(transport::SEMIHOSTING_TO_HOST, MODE_WRITE_BINARY)
+                .map(|tx| Semihosting { rx, tx })
+        })
+    } else {
+        None
+    };
+    let code = if link.is_some() {
+        AckCode::Ok
+    } else {
+        AckCode::BadValue
+    };
+    let mut w = Writer::new(&mut body, Msg::Ack);
+    w.u8(code as u8);
+    w.u16(0);
+    let n = w.finish(out).unwrap_or(0);
+    match link {
+        Some(mut l) => {
+            l.write(&out[..n]);
+            Some(l)
+        }
+        None => {
+            usart.write(&out[..n]);
+            None
+        }
+    }
+}
+
+/// Runs the protocol over `link` until `stop` says a received frame body belongs elsewhere;
+/// returns that frame's length in the reader.
+fn serve<L: Link, P: Platform>(
+    link: &mut L,
+    dev: &mut Device<P>,
+    rd: &mut FrameReader,
+    out: &mut [u8; MAX_FRAME],
+    mut stop: impl FnMut(&[u8]) -> bool,
+) -> usize {
+    let mut buf = [0u8; MAX_FRAME];
+    loop {
+        let got = link.read(&mut buf);
+        for &b in &buf[..got] {
+            let n = match rd.push(b) {
+                Pushed::More => continue,
+                Pushed::Frame(m) => {
+                    if stop(&rd.body()[..m]) {
+                        return m;
+                    }
+                    dev.handle(&rd.body()[..m], out)
+                }
+                Pushed::Bad => dev.handle(&[], out),
+            };
+            link.write(&out[..n]);
+        }
+    }
+}
+
 #[entry]
 fn main() -> ! {
     // `take` succeeds: this is the only call, before anything else.
@@ -197,14 +362,19 @@ fn main() -> ! {
     let mut dev = Device::new(Stm32 { _syst: syst }, storage);
     let mut out = [0u8; MAX_FRAME];
     let n = dev.hello(&mut out);
-    usart_write(&out[..n]);
+    let mut usart = Usart;
+    usart.write(&out[..n]);
     let mut rd = FrameReader::new();
+    let is_transport = |body: &[u8]| matches!(open_body(body), Some((Msg::Transport, _)));
     loop {
-        let n = match rd.push(usart_read()) {
-            Pushed::More => continue,
-            Pushed::Frame(m) => dev.handle(&rd.body()[..m], &mut out),
-            Pushed::Bad => dev.handle(&[], &mut out),
-        };
-        usart_write(&out[..n]);
+        let m = serve(&mut usart, &mut dev, &mut rd, &mut out, is_transport);
+        let payload = open_body(&rd.body()[..m]).map_or(&[][..], |(_, p)| p);
+        let mut copy = [0u8; 8];
+        let len = payload.len().min(copy.len());
+        copy[..len].copy_from_slice(&payload[..len]);
+        if let Some(mut semi) = switch_transport(&copy[..len], &mut usart, &mut out) {
+            // No way back: the semihosting session lasts until reset.
+            serve(&mut semi, &mut dev, &mut rd, &mut out, |_| false);
+        }
     }
 }
