@@ -138,7 +138,9 @@ enum Command {
     #[command(
         long_about = "Fly a scenario (default: the built-in forest-fire mission) with the \
         controller running as firmware on an emulated STM32F405: qemu-system-arm -M \
-        netduinoplus2 -icount, its USART1 on a pipe. Each controller update is one frame to the \
+        netduinoplus2 -icount. The firmware says Hello on its USART1 (a pipe), then frames move \
+        over two named pipes through ARM semihosting (--transport usart keeps them on the \
+        USART, about 40 times slower under QEMU). Each controller update is one frame to the \
         firmware and one back; the plant steps with the firmware's rotor commands. The host f32 \
         twin (the same firmware code built for this machine) gets the same frames.\n\n\
         Writes the outputs of `supertwist run`, and in summary.json a `pil` object: \
