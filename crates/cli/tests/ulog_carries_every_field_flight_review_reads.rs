@@ -4,14 +4,17 @@
 //! quantity); the topics whose data the run does not have are absent rather than faked; the
 //! file is at most 8 MB. On the sensors scenario (a navigation filter in the loop) the vehicle
 //! topics carry the estimate and the `*_groundtruth` topics the truth, as PX4 SITL logs them,
-//! and `estimator_status` carries the filter's test ratios, accuracies and status bits.
+//! `estimator_status` carries the filter's test ratios, accuracies and status bits, and
+//! `estimator_states` the filter's state and variances in EKF2's slots.
 //!
 //! The fact table below was written from Flight Review's plotting code (`app/plot_app/`:
 //! `configured_plots.py` for the main page, `pid_analysis_plots.py` with `rate_response.py` and
 //! `gyro_filter_analysis.py` for the PID analysis page, `plotted_tables.py` for the title and the
 //! info table, `plotting.py` for the map, `helper.py` for the vehicle type and the thrust and
 //! torque setpoints and the GPS fields, `tornado_handlers/three_d.py` for the 3D view; the topic
-//! list is `helper.load_ulog_file`'s message filter). Field types are PX4 v1.14's `msg/*.msg`
+//! list is `helper.load_ulog_file`'s message filter). The spectra (`DataPlotFFT`,
+//! `DataPlotSpec`) are drawn only for topics logged at 100 Hz or more. Field types are PX4
+//! v1.14's `msg/*.msg`
 //! (`vehicle_gps_position` with integer `lat`/`lon`/`alt`, read as such for `ver_data_format` < 2).
 
 #[path = "py/pyenv.rs"]
@@ -397,6 +400,27 @@ const FACTS: &[Fact] = &[
         "configured_plots: manual control inputs; three_d: sticks",
     ),
     (
+        "manual_control_setpoint",
+        &["x", "y", "r"],
+        "float",
+        Range(-1.0, 1.0),
+        "configured_plots: stick plot and three_d: sticks, under PX4 <= v1.13's names",
+    ),
+    (
+        "manual_control_setpoint",
+        &["z"],
+        "float",
+        Range(0.0, 1.0),
+        "configured_plots and three_d: throttle in [0, 1] (PX4 <= v1.13)",
+    ),
+    (
+        "vehicle_status",
+        &["rc_signal_lost"],
+        "bool",
+        Range(0.0, 1.0),
+        "configured_plots: RC quality (RC lost, detected; PX4 <= v1.13's field)",
+    ),
+    (
         "manual_control_switches",
         &["mode_slot"],
         "uint8_t",
@@ -439,6 +463,20 @@ const FACTS: &[Fact] = &[
         "configured_plots and pid_analysis: rate integral (*100)",
     ),
     (
+        "input_rc",
+        &["rssi"],
+        "int32_t",
+        Range(0.0, 100.0),
+        "configured_plots: RC quality (RSSI / 100; drawn where load_ulog_file's filter keeps input_rc)",
+    ),
+    (
+        "input_rc",
+        &["rc_lost"],
+        "bool",
+        Range(0.0, 1.0),
+        "configured_plots: RC quality (RC lost indicator)",
+    ),
+    (
         "failsafe_flags",
         &[
             "local_position_invalid",
@@ -467,7 +505,10 @@ const LEFT_OUT: &[(&str, &str)] = &[
         "no filter: vehicle_attitude is the truth",
     ),
     ("vehicle_angular_velocity_groundtruth", "no filter"),
-    ("input_rc", "no RC receiver model"),
+    (
+        "estimator_states",
+        "no navigation filter in the default run",
+    ),
 ];
 
 fn run_python(venv: &Path, script: &str, args: &[&str]) {
@@ -685,14 +726,17 @@ fn default_flight_ulog_has_what_flight_review_reads() {
         }
     }
     // Logging rates of PX4's default profile: 250 Hz body rates, 100 Hz attitude, 50 Hz position,
-    // 10 Hz status (median interval; status is also written at each change).
+    // 10 Hz status (median interval; status is also written at each change). The angular
+    // acceleration at the body rates' 250 Hz: Flight Review draws its FFT and spectrogram only
+    // at 100 Hz or more.
     for (topic, us) in [
         ("vehicle_angular_velocity", 4_000.0),
         ("vehicle_rates_setpoint", 4_000.0),
+        ("vehicle_angular_acceleration", 4_000.0),
         ("vehicle_attitude", 10_000.0),
         ("sensor_combined", 10_000.0),
         ("vehicle_local_position", 20_000.0),
-        ("vehicle_torque_setpoint", 20_000.0),
+        ("vehicle_torque_setpoint", 4_000.0),
         ("rate_ctrl_status", 20_000.0),
         ("esc_status", 100_000.0),
         ("actuator_motors", 100_000.0),
@@ -700,6 +744,7 @@ fn default_flight_ulog_has_what_flight_review_reads() {
         ("vehicle_magnetometer", 100_000.0),
         ("manual_control_setpoint", 100_000.0),
         ("position_setpoint_triplet", 200_000.0),
+        ("input_rc", 500_000.0),
     ] {
         let ts = log.series(topic, "timestamp");
         let mut d: Vec<f64> = ts.windows(2).map(|w| w[1] - w[0]).collect();
@@ -842,6 +887,59 @@ fn default_flight_ulog_has_what_flight_review_reads() {
         assert!((lon - g.lon_deg).abs() < 2e-7, "lon at {}", row.t);
         assert!((alt - g.alt_m).abs() < 2e-3, "alt at {}", row.t);
     }
+    // The sampling frequency Flight Review's FFT and spectrogram plots compute (samples over
+    // the span) is at least their 100 Hz (the torque setpoint's FFT is drawn by the versions
+    // whose `helper.ActuatorControls` reads vehicle_torque_setpoint).
+    for topic in [
+        "vehicle_angular_velocity",
+        "vehicle_angular_acceleration",
+        "vehicle_torque_setpoint",
+        "sensor_combined",
+    ] {
+        let ts = log.series(topic, "timestamp");
+        let fs = ts.len() as f64 / ((ts[ts.len() - 1] - ts[0]) * 1e-6);
+        assert!(fs >= 100.0, "{topic} at {fs} Hz");
+    }
+    // The receiver: the sticks as PWM on channels 1-4 (PX4's default map), the link as RSSI.
+    let mut rc_seen = 0;
+    for (row, i) in log.matched("input_rc", &rows) {
+        let rc = |f: &str| log.series("input_rc", f)[i];
+        let [r, p, y, thr] = row.sticks;
+        assert_eq!(
+            rc("values[0]"),
+            (1500.0 + 500.0 * r).round(),
+            "roll at {}",
+            row.t
+        );
+        assert_eq!(
+            rc("values[1]"),
+            (1500.0 + 500.0 * p).round(),
+            "pitch at {}",
+            row.t
+        );
+        assert_eq!(
+            rc("values[2]"),
+            (1000.0 + 1000.0 * thr).round(),
+            "throttle at {}",
+            row.t
+        );
+        assert_eq!(
+            rc("values[3]"),
+            (1500.0 - 500.0 * y).round(),
+            "yaw at {}",
+            row.t
+        );
+        assert_eq!(
+            rc("rc_lost"),
+            f64::from(u8::from(!row.rc_valid)),
+            "lost at {}",
+            row.t
+        );
+        assert_eq!(rc("rssi"), if row.rc_valid { 100.0 } else { 0.0 });
+        assert_eq!(rc("channel_count"), 5.0);
+        rc_seen += 1;
+    }
+    assert!(rc_seen > 50, "{rc_seen} receiver samples matched");
     // Sticks in PX4's convention: throttle 2 t − 1, yaw clockwise.
     for (row, i) in log.matched("manual_control_setpoint", &rows) {
         let m = |f: &str| log.series("manual_control_setpoint", f)[i];
@@ -849,6 +947,10 @@ fn default_flight_ulog_has_what_flight_review_reads() {
         assert!(close(m("pitch"), row.sticks[1], 1e-6));
         assert!(close(m("yaw"), -row.sticks[2], 1e-6));
         assert!(close(m("throttle"), 2.0 * row.sticks[3] - 1.0, 1e-6));
+        // The same sticks under PX4 <= v1.13's names.
+        assert!(close(m("x"), m("pitch"), 1e-6) && close(m("y"), m("roll"), 1e-6));
+        assert!(close(m("r"), m("yaw"), 1e-6));
+        assert!(close(m("z"), row.sticks[3], 1e-6));
     }
     // The ideal IMU: the true body rates; at rest on the ground, the specific force is g up.
     for (row, i) in log.matched("sensor_combined", &rows) {
@@ -893,6 +995,13 @@ fn default_flight_ulog_has_what_flight_review_reads() {
             arming,
             if row.armed { 2.0 } else { 1.0 },
             "arming at {}",
+            row.t
+        );
+        let rc_lost = log.series("vehicle_status", "rc_signal_lost")[i];
+        assert_eq!(
+            rc_lost,
+            f64::from(u8::from(!row.rc_valid)),
+            "RC lost at {}",
             row.t
         );
     }
@@ -1088,6 +1197,9 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
         ("control_mode_flags", "uint64_t"),
         ("solution_status_flags", "uint16_t"),
         ("reset_count_pos_ne", "uint8_t"),
+        ("time_slip", "float"),
+        ("health_flags", "uint8_t"),
+        ("timeout_flags", "uint8_t"),
     ] {
         assert_eq!(
             log.topics["estimator_status"][f].0, ty,
@@ -1131,5 +1243,73 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
         .iter()
         .all(|f| *f as u64 & 0x3f == 0x3f));
     assert!(es("reset_count_pos_ne").iter().all(|r| *r == 0.0));
+    // Flight Review's sampling plot reads the filter's time slip: none in lock-step.
+    assert!(es("time_slip").iter().all(|s| *s == 0.0));
+
+    // estimator_states at 10 Hz: the filter's state in EKF2's slots (NED/FRD), its variances
+    // positive where it has the state and NaN where it has none.
+    let st = |f: &str| log.series("estimator_states", f);
+    let topic = &log.topics["estimator_states"];
+    for (f, ty) in [
+        ("states[0]", "float"),
+        ("states[23]", "float"),
+        ("covariances[23]", "float"),
+        ("n_states", "uint8_t"),
+        ("timestamp_sample", "uint64_t"),
+    ] {
+        assert_eq!(topic[f].0, ty, "estimator_states.{f}");
+    }
+    let n = st("timestamp").len();
+    assert!(
+        (840..=862).contains(&n),
+        "{n} estimator_states samples in 85 s"
+    );
+    let aligned: Vec<usize> = (0..n).filter(|&k| st("n_states")[k] == 16.0).collect();
+    assert!(
+        aligned.len() + 2 >= n,
+        "the filter is aligned from the start"
+    );
+    for &k in &aligned {
+        let q: f64 = (0..4).map(|j| st(&format!("states[{j}]"))[k].powi(2)).sum();
+        assert!((q - 1.0).abs() < 1e-5, "|q| = {q}");
+        for j in 1..16 {
+            let v = st(&format!("covariances[{j}]"))[k];
+            assert!(v > 0.0 && v < 100.0, "covariances[{j}] = {v}");
+        }
+        for j in 16..24 {
+            assert!(
+                st(&format!("states[{j}]"))[k].is_nan(),
+                "states[{j}] is no state"
+            );
+        }
+        // The position variance is the accuracy estimator_status reports, squared.
+        let var_xy = st("covariances[7]")[k] + st("covariances[8]")[k];
+        let acc = es("pos_horiz_accuracy");
+        let j = es("timestamp").partition_point(|t| *t < st("timestamp")[k]);
+        if j < acc.len() && es("timestamp")[j] == st("timestamp")[k] {
+            assert!(
+                close(var_xy.sqrt(), acc[j], 1e-5),
+                "√(P_N + P_E) at sample {k}"
+            );
+        }
+    }
+    // Its position is the estimate vehicle_local_position carries (NED), at the same instants.
+    let mut compared = 0;
+    for (row, i) in log.matched("estimator_states", &rows) {
+        if st("n_states")[i] != 16.0 {
+            continue;
+        }
+        let est = frames::enu_to_ned(row.est.pos);
+        for (k, e) in est.iter().enumerate() {
+            let v = st(&format!("states[{}]", 7 + k))[i];
+            assert!(
+                (v - e).abs() < 0.05,
+                "position state {k} {v} against {e} at {}",
+                row.t
+            );
+        }
+        compared += 1;
+    }
+    assert!(compared > 100, "{compared} states compared with log.csv");
     std::fs::remove_dir_all(&dir).unwrap();
 }

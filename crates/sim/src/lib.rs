@@ -33,7 +33,7 @@ pub mod summary;
 
 pub use engine::{run, run_with_sensors, EventRecord, RunOptions, RunResult, Simulation};
 pub use log::{
-    CsvLayout, CsvSink, EstimateRow, LogRow, LogSink, MemorySink, NavStatus, NullSink,
+    CsvLayout, CsvSink, EstimateRow, LogRow, LogSink, MemorySink, NavState, NavStatus, NullSink,
     SensorSamples,
 };
 pub use metrics::{Metrics, SwitchRecord};

@@ -215,6 +215,54 @@ pub struct NavStatus {
     pub health: [bool; 4],
     /// Position and velocity resets on a gross GPS jump so far.
     pub gps_resets: u32,
+    /// The filter's state (ULog `estimator_states`), in its own frames: position (m) and
+    /// velocity (m/s) ENU, Euler angles (rad, ENU/FLU, eq. 1), gyro bias (rad/s) and
+    /// accelerometer bias (m/s²) in body FLU.
+    pub state: NavState,
+    /// Diagonal of the error-state covariance, in the filter's order δp (m², ENU), δv
+    /// ((m/s)², ENU), δθ (rad², world ENU), δb_g ((rad/s)², FLU), δb_a ((m/s²)², FLU).
+    pub variances: [f64; 15],
+}
+
+/// The navigation filter's nominal state (see [`NavStatus::state`]); NaN without a filter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NavState {
+    /// Position, m, ENU.
+    pub pos: [f64; 3],
+    /// Velocity, m/s, ENU.
+    pub vel: [f64; 3],
+    /// Euler angles (roll, pitch, yaw), rad, ENU/FLU.
+    pub euler: [f64; 3],
+    /// Gyro bias, rad/s, body FLU.
+    pub gyro_bias: [f64; 3],
+    /// Accelerometer bias, m/s², body FLU.
+    pub accel_bias: [f64; 3],
+}
+
+impl NavState {
+    /// Every value NaN.
+    pub const NONE: NavState = NavState {
+        pos: [f64::NAN; 3],
+        vel: [f64::NAN; 3],
+        euler: [f64::NAN; 3],
+        gyro_bias: [f64::NAN; 3],
+        accel_bias: [f64::NAN; 3],
+    };
+
+    fn bits(&self) -> [u64; 15] {
+        let mut out = [0; 15];
+        let all = [
+            self.pos,
+            self.vel,
+            self.euler,
+            self.gyro_bias,
+            self.accel_bias,
+        ];
+        for (k, v) in all.iter().flatten().enumerate() {
+            out[k] = v.to_bits();
+        }
+        out
+    }
 }
 
 impl NavStatus {
@@ -229,6 +277,8 @@ impl NavStatus {
         vertical_accuracy_m: f64::NAN,
         health: [false; 4],
         gps_resets: 0,
+        state: NavState::NONE,
+        variances: [f64::NAN; 15],
     };
 
     fn bits(&self) -> [u64; 7] {
@@ -251,6 +301,8 @@ impl PartialEq for NavStatus {
         self.bits() == other.bits()
             && self.health == other.health
             && self.gps_resets == other.gps_resets
+            && self.state.bits() == other.state.bits()
+            && self.variances.map(f64::to_bits) == other.variances.map(f64::to_bits)
     }
 }
 

@@ -62,7 +62,7 @@ use supertwist_control::{Estimate, Vec3};
 use supertwist_model::State;
 
 use crate::imu::{rotation_of, ImuModel};
-use crate::log::{NavStatus, SensorSamples};
+use crate::log::{NavState, NavStatus, SensorSamples};
 use crate::magnetometer::MagModel;
 use crate::scenario::sensors::{
     EstimatorKind, GpsSection, SensorsSection, MAX_DROPOUT_RATE_PER_S, MAX_GPS_LATENCY_S,
@@ -673,6 +673,9 @@ impl SensorModel for SensorSuite {
             if h.aligned {
                 let i = f.innovations();
                 let p = f.covariance();
+                let e = f.estimate();
+                let (bg, ba) = f.biases();
+                let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
                 out.nav = NavStatus {
                     t: f.time_s(),
                     position_test_ratio: i.position_test_ratio,
@@ -683,6 +686,14 @@ impl SensorModel for SensorSuite {
                     vertical_accuracy_m: p[(2, 2)].sqrt(),
                     health: [h.aligned, h.position_valid, h.height_valid, h.heading_valid],
                     gps_resets: f.gps_resets(),
+                    state: NavState {
+                        pos: v3(&e.position),
+                        vel: v3(&e.velocity),
+                        euler: v3(&e.euler),
+                        gyro_bias: v3(&bg),
+                        accel_bias: v3(&ba),
+                    },
+                    variances: core::array::from_fn(|k| p[(k, k)]),
                 };
             }
         }

@@ -8,12 +8,14 @@
 //! | `vehicle_air_data` | each new barometer sample (10 Hz of the truth without a model): altitude AMSL = home + z; pressure, temperature and density of that altitude in the ISA |
 //! | `sensor_baro` | the same barometer samples as raw pressure (Pa) and temperature (°C) |
 //! | `vehicle_magnetometer` | each new magnetometer sample (µT / 100 = gauss, FRD) with the filter; else the ideal body field Rᵀ B at 10 Hz, B the scenario's `[sensors.mag] field_ut` |
-//! | `vehicle_angular_acceleration` | 100 Hz: the change of the body rates (FRD) over the last row interval |
-//! | `manual_control_setpoint` | 10 Hz and on a change of the RC link: the sticks of the latest controller update in PX4's convention (roll, pitch as ours, yaw = −ours since PX4's is clockwise, throttle 2 t − 1 ∈ [−1, 1]), `valid` = RC link alive, `data_source` RC |
+//! | `vehicle_angular_acceleration` | 250 Hz (with the body rates: Flight Review's spectra need ≥ 100 Hz): the change of the body rates (FRD) over the last row interval |
+//! | `manual_control_setpoint` | 10 Hz and on a change of the RC link: the sticks of the latest controller update in PX4's convention (roll, pitch as ours, yaw = −ours since PX4's is clockwise, throttle 2 t − 1 ∈ [−1, 1]), `valid` = RC link alive, `data_source` RC; also under PX4 ≤ v1.13's names (`x` pitch, `y` roll, `z` throttle t ∈ [0, 1], `r` yaw), which Flight Review's stick plot and 3D view read |
 //! | `manual_control_switches` | 5 Hz and on a change: `mode_slot` = 1 + the mode the pilot asks for (the scenario's mode schedule is the pilot's mode switch: manual 1, altitude 2, GPS fixed 3, autonomous 4), `arm_switch` on while armed, kill and the others off |
 //! | `position_setpoint_triplet` | 5 Hz and at an item change: in autonomous mode the previous, current and next mission items (lat/lon deg, alt m AMSL; type position, take-off or land); invalid in the other modes |
 //! | `failsafe_flags` | 5 Hz and on a change: each mode's requirements as PX4's `mode_req_*` bit masks (bit = nav_state), and which the estimate does not meet now (`local_position_invalid`, …), RC loss, a missing mission |
-//! | `estimator_status` | 10 Hz, with the navigation filter: its latest GPS position, velocity, barometer and magnetometer test ratios ν² / (gate² S) (the latest fusion's, not low-pass filtered as EKF2's; NaN before the first), `pos_horiz_accuracy` √(P_xx + P_yy), `pos_vert_accuracy` √P_zz; `control_mode_flags` EKF2's bits tilt and yaw aligned (0, 1), GNSS position (2), 3-D magnetometer (5), in air (7), baro height (9), GNSS velocity (44) while the matching health is valid; `solution_status_flags` attitude (0), horizontal and vertical velocity (1, 2), horizontal position relative and absolute (3, 4), vertical position (5); `filter_fault_flags` 0; `reset_count_pos_ne` the GPS resets |
+//! | `estimator_status` | 10 Hz, with the navigation filter: its latest GPS position, velocity, barometer and magnetometer test ratios ν² / (gate² S) (the latest fusion's, not low-pass filtered as EKF2's; NaN before the first), `pos_horiz_accuracy` √(P_xx + P_yy), `pos_vert_accuracy` √P_zz; `control_mode_flags` EKF2's bits tilt and yaw aligned (0, 1), GNSS position (2), 3-D magnetometer (5), in air (7), baro height (9), GNSS velocity (44) while the matching health is valid; `solution_status_flags` attitude (0), horizontal and vertical velocity (1, 2), horizontal position relative and absolute (3, 4), vertical position (5); `filter_fault_flags` 0; `reset_count_pos_ne` the GPS resets; `time_slip` 0 (the filter runs in lock-step); the legacy LPE `health_flags` and `timeout_flags` 0, as EKF2 leaves them |
+//! | `estimator_states` | 10 Hz, with the navigation filter: its state in EKF2's (v1.14) 24 slots, converted to NED/FRD — quaternion 0–3, velocity 4–6, position 7–9, gyro bias (rad/s) 10–12, accelerometer bias (m/s²) 13–15, the magnetic-field and wind slots 16–23 NaN (not states of this filter), `n_states` 16 (0 before alignment) — and the diagonal of its error-state covariance in the same slots (the attitude error δθ as the quaternion's vector-part variance δθ²/4, `q_w` NaN); `timestamp_sample` the filter time |
+//! | `input_rc` | 2 Hz and on a change of the RC link: a simulated receiver of the sticks ([`rc_channel_values`]: channels 1–4 roll, pitch, throttle, yaw in PX4's default map as 1000–2000 µs, 5 the mode switch), `rssi` and `link_quality` 100 while the link is alive and 0 while lost, `rc_lost` = link lost, `rc_failsafe` false, frame counts of the samples written, `rssi_dbm` NaN (not modelled), `input_source` UNKNOWN |
 //! | `rate_ctrl_status` | 50 Hz: the attitude STA integrals vᵢ (rad/s²) as a fraction of the largest torque, vᵢ Iᵢ / τ_maxᵢ, FRD (what PX4's rate-integral terms are) |
 
 use std::io::{self, Write};
@@ -66,6 +68,36 @@ pub struct Derived {
     switch_changes: u32,
     triplet_written: Option<(u16, bool)>,
     failsafe_written: Option<u8>,
+    /// Link state of the last `input_rc` sample (true: alive).
+    receiver_written: Option<bool>,
+    /// Last time the link was alive, µs.
+    receiver_last_signal_us: u64,
+    /// `input_rc` samples written, and those written with the link lost.
+    receiver_frames: (u16, u16),
+}
+
+/// PX4 `input_rc.input_source`: RC_INPUT_SOURCE_UNKNOWN (a simulated receiver).
+pub const RC_INPUT_SOURCE_UNKNOWN: u8 = 0;
+
+/// Channels of the simulated receiver: sticks on 1–4 in PX4's default map (`RC_MAP_ROLL` 1,
+/// `RC_MAP_PITCH` 2, `RC_MAP_THROTTLE` 3, `RC_MAP_YAW` 4) and the mode switch on 5.
+pub const RC_CHANNELS: u8 = 5;
+
+/// Pulse widths (µs) of the simulated receiver's channels, PX4's `RC1..5` default range
+/// 1000–2000 µs: roll, pitch and yaw (PX4's clockwise yaw) 1500 + 500 s, throttle
+/// 1000 + 1000 t, the mode switch at the centre of its slot's sixth of the range (PX4's six
+/// flight-mode slots).
+pub fn rc_channel_values(sticks: [f64; 4], mode_slot: u8) -> [u16; RC_CHANNELS as usize] {
+    let [r, p, y, thr] = sticks;
+    let pwm = |v: f64| v.clamp(1000.0, 2000.0).round() as u16;
+    let slot = f64::from(mode_slot.clamp(1, 6));
+    [
+        pwm(1500.0 + 500.0 * r),
+        pwm(1500.0 + 500.0 * p),
+        pwm(1000.0 + 1000.0 * thr),
+        pwm(1500.0 - 500.0 * y),
+        pwm(1000.0 + (2.0 * slot - 1.0) * 1000.0 / 12.0),
+    ]
 }
 
 /// What [`Derived`] keeps of the previous row.
@@ -204,6 +236,7 @@ impl<W: Write> UlogSink<W> {
                 d.triplet_written != Some((row.mission_index, row.mode == FlightMode::Autonomous))
             }
             t::FAILSAFE_FLAGS => d.failsafe_written != Some(self.failsafe_bits(row)),
+            t::INPUT_RC => d.receiver_written != Some(row.rc_valid),
             _ => false,
         }
     }
@@ -356,7 +389,83 @@ impl<W: Write> UlogSink<W> {
                     ])
                     .u16(solution as u16)
                     .bytes(&[(n.gps_resets % 256) as u8])
+                    // The filter runs in lock-step with the simulation: no time slip.
+                    .f32(0.0)
+                    // The legacy LPE health and timeout flags, which EKF2 leaves 0.
+                    .bytes(&[0, 0])
                     .end()
+            }
+            t::ESTIMATOR_STATES => {
+                let n = s.nav;
+                let x = &n.state;
+                let var = &n.variances;
+                // EKF2's (v1.14) 24 slots: q (FRD to NED) 0–3, velocity NED 4–6, position NED
+                // 7–9, gyro bias FRD 10–12, accelerometer bias FRD 13–15; the Earth and body
+                // magnetic fields 16–21 and the wind 22–23 are not states of this filter (NaN).
+                let mut states = [f64::NAN; 24];
+                let q = frames::quat_ned_from_euler_enu(x.euler);
+                let blocks = [
+                    q.to_vec(),
+                    frames::enu_to_ned(x.vel).to_vec(),
+                    frames::enu_to_ned(x.pos).to_vec(),
+                    frames::flu_to_frd(x.gyro_bias).to_vec(),
+                    frames::flu_to_frd(x.accel_bias).to_vec(),
+                ];
+                for (slot, v) in states.iter_mut().zip(blocks.iter().flatten()) {
+                    *slot = *v;
+                }
+                // Variances in the same slots: ENU → NED swaps x and y (FLU → FRD keeps the
+                // variances); the attitude error δθ (rad², world) as the variance of the
+                // quaternion's vector part, δθ²/4 (q ≈ [1, δθ/2]); q_w has none (NaN).
+                let swap = |k: usize| [var[k + 1], var[k], var[k + 2]];
+                let mut cov = [f64::NAN; 24];
+                let att = swap(6).map(|v| v / 4.0);
+                let cov_blocks = [
+                    (1, att),
+                    (4, swap(3)),
+                    (7, swap(0)),
+                    (10, [var[9], var[10], var[11]]),
+                    (13, [var[12], var[13], var[14]]),
+                ];
+                for (at, v) in cov_blocks {
+                    cov[at..at + 3].copy_from_slice(&v);
+                }
+                let n_states = if n.t.is_finite() { 16 } else { 0 };
+                self.writer
+                    .data(id, tsec)
+                    .u64(micros(n.t))
+                    .f32s(&states)
+                    .bytes(&[n_states])
+                    .f32s(&cov)
+                    .end()
+            }
+            t::INPUT_RC => {
+                let alive = row.rc_valid;
+                let d = &mut self.derived;
+                d.receiver_written = Some(alive);
+                if alive {
+                    d.receiver_last_signal_us = ts;
+                }
+                d.receiver_frames.0 = d.receiver_frames.0.wrapping_add(1);
+                if !alive {
+                    d.receiver_frames.1 = d.receiver_frames.1.wrapping_add(1);
+                }
+                let values = rc_channel_values(row.sticks, mode_slot(row.intended_mode));
+                let mut w = self
+                    .writer
+                    .data(id, tsec)
+                    .u64(d.receiver_last_signal_us)
+                    .bytes(&[RC_CHANNELS])
+                    .i32(if alive { 100 } else { 0 })
+                    .bytes(&[0, u8::from(!alive)])
+                    .u16(d.receiver_frames.1)
+                    .u16(d.receiver_frames.0)
+                    .u16(0)
+                    .bytes(&[RC_INPUT_SOURCE_UNKNOWN]);
+                for k in 0..18 {
+                    w = w.u16(values.get(k).copied().unwrap_or(0));
+                }
+                w.bytes(&[if alive { 100 } else { 0 }]).f32(f64::NAN).end()
             }
             t::ANGULAR_ACCELERATION => {
                 let a = self.derived.ang_acc_frd;
@@ -373,6 +482,7 @@ impl<W: Write> UlogSink<W> {
                     .f32s(&[r, p, -y, 2.0 * thr - 1.0, 0.0])
                     .f32s(&[0.0; 6])
                     .bytes(&[u8::from(moving)])
+                    .f32s(&[p, r, thr, -y])
                     .end()
             }
             t::MANUAL_SWITCHES => {

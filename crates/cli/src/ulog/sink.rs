@@ -21,7 +21,7 @@
 //! | `actuator_motors` | the controller's rotor-speed commands (the row's `w_cmd`) as (ω − ω_min)/(ω_max − ω_min) ∈ [0, 1]; NaN when disarmed, as PX4 |
 //! | `actuator_outputs` | the same commands as PWM, 1000..2000 µs; 900 µs disarmed (PX4's `PWM_MAIN_*` defaults) |
 //! | `esc_status` | actual rotor speeds as rpm, four ESCs online, armed flags |
-//! | `vehicle_status` | mode (`nav_state`), the user's intended mode, arming, failsafe |
+//! | `vehicle_status` | mode (`nav_state`), the user's intended mode, arming, failsafe; `rc_signal_lost` (PX4 ≤ v1.13's RC-loss flag, which Flight Review still reads) = RC link lost |
 //! | `vehicle_land_detected` | `landed` = `ground_contact` = the plant's ground contact |
 //!
 //! The sensor, pilot, mission and controller-status topics are in [`super::more`].
@@ -149,7 +149,7 @@ struct Status {
     intention: Option<FlightMode>,
     mode: Option<FlightMode>,
     nav_since_us: u64,
-    written: Option<(u8, u8, bool, u8)>,
+    written: Option<(u8, u8, bool, u8, bool)>,
     landed_written: Option<bool>,
 }
 
@@ -215,6 +215,7 @@ impl<W: Write> UlogSink<W> {
             subscribed[id as usize] = cfg.estimate_differs;
         }
         subscribed[t::ESTIMATOR_STATUS as usize] = cfg.estimator;
+        subscribed[t::ESTIMATOR_STATES as usize] = cfg.estimator;
         Ok(Self {
             writer: UlogWriter::with_subscriptions(w, &all, &UlogInfo::default(), &subscribed)?,
             local,
@@ -287,7 +288,9 @@ impl<W: Write> UlogSink<W> {
         }
     }
 
-    fn status_key(&self, row: &LogRow) -> (u8, u8, bool, u8) {
+    /// What a `vehicle_status` sample holds: nav_state, the user's intention, failsafe, the
+    /// arming state, and the RC link lost.
+    fn status_key(&self, row: &LogRow) -> (u8, u8, bool, u8, bool) {
         let intention = self.status.intention.unwrap_or(row.mode);
         let arming = if row.armed {
             px4::ARMING_ARMED
@@ -299,6 +302,7 @@ impl<W: Write> UlogSink<W> {
             nav_state(intention),
             self.status.failsafe,
             arming,
+            !row.rc_valid,
         )
     }
 
@@ -323,7 +327,7 @@ impl<W: Write> UlogSink<W> {
 
     /// Whether topic `id` has a subscription in this log.
     pub(super) fn subscribed(&self, id: TopicId) -> bool {
-        if id == t::ESTIMATOR_STATUS {
+        if id == t::ESTIMATOR_STATUS || id == t::ESTIMATOR_STATES {
             return self.cfg.estimator;
         }
         self.cfg.estimate_differs
@@ -517,7 +521,7 @@ impl<W: Write> UlogSink<W> {
             t::STATUS => {
                 let key = self.status_key(row);
                 self.status.written = Some(key);
-                let (nav, intention, failsafe, arming) = key;
+                let (nav, intention, failsafe, arming, rc_lost) = key;
                 self.writer
                     .data(id, tsec)
                     .u64(self.status.nav_since_us)
@@ -533,6 +537,7 @@ impl<W: Write> UlogSink<W> {
                         0,
                         0,
                         px4::SYSTEM_TYPE_QUADROTOR,
+                        rc_lost as u8,
                     ])
                     .end()
             }

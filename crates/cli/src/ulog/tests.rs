@@ -120,17 +120,17 @@ fn formats_subscriptions_and_data_sizes_agree() {
         })
         .collect();
     // Perfect sensors: no groundtruth topics (the vehicle topics are the truth), and no
-    // navigation filter: no estimator_status.
+    // navigation filter: no estimator_status nor estimator_states.
     let groundtruth = TOPICS
         .iter()
         .filter(|t| t.format.name.ends_with("_groundtruth"))
         .count();
     assert_eq!(groundtruth, 3);
-    assert_eq!(subs.len(), TOPICS.len() - groundtruth - 1);
+    assert_eq!(subs.len(), TOPICS.len() - groundtruth - 2);
     for (id, name) in &subs {
         assert_eq!(TOPICS[*id as usize].format.name, *name);
         assert!(!name.ends_with("_groundtruth"));
-        assert_ne!(*name, "estimator_status");
+        assert!(!name.starts_with("estimator_"), "{name} without a filter");
     }
     // One row: every subscribed topic once, each with its format's size.
     let data: Vec<&[u8]> = msgs

@@ -2,11 +2,12 @@
 //! PX4's `msg/*.msg`, v1.14, in PX4's units and frames), and how often each is logged.
 //!
 //! The intervals follow PX4's default logger profile (`logged_topics.cpp`, `SDLOG_PROFILE`
-//! default plus its rate-controller bit): body rates and their setpoints at 250 Hz, attitude
-//! and the IMU (`sensor_combined`) at 100 Hz, position, torque, thrust, angular acceleration
-//! and the rate-controller status at 50 Hz, status, actuators, GPS, barometer, magnetometer
-//! and sticks at 10 Hz, switches, the mission triplet and the failsafe flags at 5 Hz. A sensor
-//! whose model is on is written at each of its samples instead.
+//! default plus its rate-controller bit): body rates, their setpoints, the torque setpoint
+//! and the angular acceleration at 250 Hz, attitude and the IMU (`sensor_combined`) at
+//! 100 Hz, position, thrust and the rate-controller status at 50 Hz, status, actuators, GPS, barometer,
+//! magnetometer, sticks and the filter's status and states at 10 Hz, switches, the mission
+//! triplet and the failsafe flags at 5 Hz, the RC receiver (`input_rc`) at 2 Hz. A sensor whose
+//! model is on is written at each of its samples instead.
 //! [`LogRates::Full`] logs every row instead.
 
 use super::format::Format;
@@ -74,6 +75,10 @@ pub const SENSOR_BARO: TopicId = 27;
 pub const BATTERY_STATUS: TopicId = 28;
 /// `estimator_status` (written with the navigation filter, `[estimator] kind = "ekf"`).
 pub const ESTIMATOR_STATUS: TopicId = 29;
+/// `input_rc`.
+pub const INPUT_RC: TopicId = 30;
+/// `estimator_states`.
+pub const ESTIMATOR_STATES: TopicId = 31;
 
 /// Number of `actuator_outputs.output` slots (PX4's).
 pub const ACTUATOR_SLOTS: usize = 16;
@@ -151,7 +156,7 @@ const STATUS_US: u64 = 100_000;
 const SLOW_US: u64 = 200_000;
 
 /// Every topic, indexed by [`TopicId`].
-pub const TOPICS: [Topic; 30] = [
+pub const TOPICS: [Topic; 32] = [
     topic("vehicle_local_position", POSITION_US, LOCAL_POSITION_FIELDS),
     topic(
         "vehicle_local_position_setpoint",
@@ -207,7 +212,7 @@ pub const TOPICS: [Topic; 30] = [
     ),
     topic(
         "vehicle_torque_setpoint",
-        POSITION_US,
+        FAST_US,
         &[
             ("uint64_t", "timestamp"),
             ("uint64_t", "timestamp_sample"),
@@ -272,6 +277,9 @@ pub const TOPICS: [Topic; 30] = [
             ("bool", "in_transition_mode"),
             ("bool", "in_transition_to_fw"),
             ("uint8_t", "system_type"),
+            // PX4 ≤ v1.13's RC-loss flag (v1.14 moved it to failsafe_flags), which Flight
+            // Review's RC-quality plot still reads.
+            ("bool", "rc_signal_lost"),
         ],
     ),
     topic(
@@ -361,7 +369,7 @@ pub const TOPICS: [Topic; 30] = [
     ),
     topic(
         "vehicle_angular_acceleration",
-        POSITION_US,
+        FAST_US,
         &[
             ("uint64_t", "timestamp"),
             ("uint64_t", "timestamp_sample"),
@@ -388,6 +396,12 @@ pub const TOPICS: [Topic; 30] = [
             ("float", "aux5"),
             ("float", "aux6"),
             ("bool", "sticks_moving"),
+            // The same sticks under PX4 ≤ v1.13's names, which Flight Review's stick plot and
+            // 3D view still read: x pitch, y roll, z throttle in [0, 1], r yaw.
+            ("float", "x"),
+            ("float", "y"),
+            ("float", "z"),
+            ("float", "r"),
         ],
     ),
     topic(
@@ -518,6 +532,43 @@ pub const TOPICS: [Topic; 30] = [
             ("float", "hgt_test_ratio"),
             ("uint16_t", "solution_status_flags"),
             ("uint8_t", "reset_count_pos_ne"),
+            ("float", "time_slip"),
+            ("uint8_t", "health_flags"),
+            ("uint8_t", "timeout_flags"),
+        ],
+    ),
+    // PX4 `msg/InputRc.msg` (v1.14): the simulated receiver of the pilot's sticks; 2 Hz and
+    // on a change of the link.
+    topic(
+        "input_rc",
+        500_000,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_last_signal"),
+            ("uint8_t", "channel_count"),
+            ("int32_t", "rssi"),
+            ("bool", "rc_failsafe"),
+            ("bool", "rc_lost"),
+            ("uint16_t", "rc_lost_frame_count"),
+            ("uint16_t", "rc_total_frame_count"),
+            ("uint16_t", "rc_ppm_frame_length"),
+            ("uint8_t", "input_source"),
+            ("uint16_t[18]", "values"),
+            ("int8_t", "link_quality"),
+            ("float", "rssi_dbm"),
+        ],
+    ),
+    // PX4 `msg/EstimatorStates.msg` (v1.14): the navigation filter's state in EKF2's 24-slot
+    // layout and the diagonal of its covariance; 10 Hz, with the filter.
+    topic(
+        "estimator_states",
+        STATUS_US,
+        &[
+            ("uint64_t", "timestamp"),
+            ("uint64_t", "timestamp_sample"),
+            ("float[24]", "states"),
+            ("uint8_t", "n_states"),
+            ("float[24]", "covariances"),
         ],
     ),
 ];
