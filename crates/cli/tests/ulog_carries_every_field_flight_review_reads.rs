@@ -1037,6 +1037,31 @@ fn default_flight_ulog_has_what_flight_review_reads() {
             "nav_state change at {c} µs, switch at {t} s"
         );
     }
+
+    // PID analysis (rate_response.estimate_response): a rate step response is estimated from
+    // the segments of max(2, 2.5 × its response time) s (1 s roll and pitch, 4 s yaw), half
+    // overlapping, in which the rate setpoint's standard deviation is at least 5 °/s. The
+    // default run has such a segment on every axis (the pilot's hop and yaw pan in altitude
+    // mode), so the page draws the three step responses.
+    let sp_t = log.series("vehicle_rates_setpoint", "timestamp");
+    for (axis, segment_s) in [("roll", 2.5), ("pitch", 2.5), ("yaw", 10.0)] {
+        let sp = log.series("vehicle_rates_setpoint", axis);
+        let rate_hz = (sp_t.len() - 1) as f64 / ((sp_t[sp_t.len() - 1] - sp_t[0]) * 1e-6);
+        let n = (segment_s * rate_hz).log2().round().exp2() as usize;
+        let best = (0..sp.len().saturating_sub(n))
+            .step_by((n / 2).max(1))
+            .map(|start| {
+                let seg = &sp[start..start + n];
+                let mean = seg.iter().sum::<f64>() / n as f64;
+                let var = seg.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
+                var.sqrt().to_degrees()
+            })
+            .fold(0.0, f64::max);
+        assert!(
+            best >= 5.0,
+            "{axis} rate setpoint: largest segment std {best} °/s, under the PID page's 5 °/s"
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -1200,6 +1225,10 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
         ("time_slip", "float"),
         ("health_flags", "uint8_t"),
         ("timeout_flags", "uint8_t"),
+        // configured_plots: vibration metrics and the estimator watchdog (pre-v1.14 fields).
+        ("vibe[0]", "float"),
+        ("vibe[2]", "float"),
+        ("innovation_check_flags", "uint16_t"),
     ] {
         assert_eq!(
             log.topics["estimator_status"][f].0, ty,
@@ -1245,6 +1274,42 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
     assert!(es("reset_count_pos_ne").iter().all(|r| *r == 0.0));
     // Flight Review's sampling plot reads the filter's time slip: none in lock-step.
     assert!(es("time_slip").iter().all(|s| *s == 0.0));
+    // Vibration: the IMU model's noise, far below EKF2's 0.02 m/s "orange" level of Δv
+    // vibration, and not zero (the metric sees the noise).
+    for k in 0..3 {
+        let v = es(&format!("vibe[{k}]"));
+        assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0), "vibe[{k}]");
+        let mean = v.iter().sum::<f64>() / n as f64;
+        assert!(mean > 0.0, "vibe[{k}] mean {mean}");
+    }
+    let dv = es("vibe[2]");
+    assert!(dv.iter().all(|x| *x < 0.02), "Δv vibration above 0.02 m/s");
+    // The watchdog's innovation-check bits: set exactly where a test ratio is over its gate.
+    let checks = es("innovation_check_flags");
+    let ratio = |f: &str, i: usize| es(f)[i] > 1.0;
+    for i in 0..n {
+        let c = checks[i] as u16;
+        assert_eq!(
+            c & 1 == 1,
+            ratio("vel_test_ratio", i),
+            "velocity check at {i}"
+        );
+        assert_eq!(
+            c >> 1 & 1 == 1,
+            ratio("pos_test_ratio", i),
+            "position check at {i}"
+        );
+        assert_eq!(
+            c >> 2 & 1 == 1,
+            ratio("hgt_test_ratio", i),
+            "height check at {i}"
+        );
+        assert_eq!(
+            c >> 3 & 7 == 7,
+            ratio("hdg_test_ratio", i),
+            "mag checks at {i}"
+        );
+    }
 
     // estimator_states at 10 Hz: the filter's state in EKF2's slots (NED/FRD), its variances
     // positive where it has the state and NaN where it has none.

@@ -13,7 +13,7 @@
 //! | `manual_control_switches` | 5 Hz and on a change: `mode_slot` = 1 + the mode the pilot asks for (the scenario's mode schedule is the pilot's mode switch: manual 1, altitude 2, GPS fixed 3, autonomous 4), `arm_switch` on while armed, kill and the others off |
 //! | `position_setpoint_triplet` | 5 Hz and at an item change: in autonomous mode the previous, current and next mission items (lat/lon deg, alt m AMSL; type position, take-off or land); invalid in the other modes |
 //! | `failsafe_flags` | 5 Hz and on a change: each mode's requirements as PX4's `mode_req_*` bit masks (bit = nav_state), and which the estimate does not meet now (`local_position_invalid`, …), RC loss, a missing mission |
-//! | `estimator_status` | 10 Hz, with the navigation filter: its latest GPS position, velocity, barometer and magnetometer test ratios ν² / (gate² S) (the latest fusion's, not low-pass filtered as EKF2's; NaN before the first), `pos_horiz_accuracy` √(P_xx + P_yy), `pos_vert_accuracy` √P_zz; `control_mode_flags` EKF2's bits tilt and yaw aligned (0, 1), GNSS position (2), 3-D magnetometer (5), in air (7), baro height (9), GNSS velocity (44) while the matching health is valid; `solution_status_flags` attitude (0), horizontal and vertical velocity (1, 2), horizontal position relative and absolute (3, 4), vertical position (5); `filter_fault_flags` 0; `reset_count_pos_ne` the GPS resets; `time_slip` 0 (the filter runs in lock-step); the legacy LPE `health_flags` and `timeout_flags` 0, as EKF2 leaves them |
+//! | `estimator_status` | 10 Hz, with the navigation filter: its latest GPS position, velocity, barometer and magnetometer test ratios ν² / (gate² S) (the latest fusion's, not low-pass filtered as EKF2's; NaN before the first), `pos_horiz_accuracy` √(P_xx + P_yy), `pos_vert_accuracy` √P_zz; `control_mode_flags` EKF2's bits tilt and yaw aligned (0, 1), GNSS position (2), 3-D magnetometer (5), in air (7), baro height (9), GNSS velocity (44) while the matching health is valid; `solution_status_flags` attitude (0), horizontal and vertical velocity (1, 2), horizontal position relative and absolute (3, 4), vertical position (5); `filter_fault_flags` 0; `reset_count_pos_ne` the GPS resets; `time_slip` 0 (the filter runs in lock-step); the legacy LPE `health_flags` and `timeout_flags` 0, as EKF2 leaves them; EKF2's pre-v1.14 `vibe` (IMU coning, Δθ and Δv vibration, low-passed 0.99 per IMU sample, from the IMU model's samples or the ideal rates and specific force) and `innovation_check_flags` (bits 0–2 velocity, horizontal and vertical position, 3–5 magnetometer: the latest test ratio over 1), which older Flight Review main pages read |
 //! | `estimator_states` | 10 Hz, with the navigation filter: its state in EKF2's (v1.14) 24 slots, converted to NED/FRD — quaternion 0–3, velocity 4–6, position 7–9, gyro bias (rad/s) 10–12, accelerometer bias (m/s²) 13–15, the magnetic-field and wind slots 16–23 NaN (not states of this filter), `n_states` 16 (0 before alignment) — and the diagonal of its error-state covariance in the same slots (the attitude error δθ as the quaternion's vector-part variance δθ²/4, `q_w` NaN); `timestamp_sample` the filter time |
 //! | `input_rc` | 2 Hz and on a change of the RC link: a simulated receiver of the sticks ([`rc_channel_values`]: channels 1–4 roll, pitch, throttle, yaw in PX4's default map as 1000–2000 µs, 5 the mode switch), `rssi` and `link_quality` 100 while the link is alive and 0 while lost, `rc_lost` = link lost, `rc_failsafe` false, frame counts of the samples written, `rssi_dbm` NaN (not modelled), `input_source` UNKNOWN |
 //! | `rate_ctrl_status` | 50 Hz: the attitude STA integrals vᵢ (rad/s²) as a fraction of the largest torque, vᵢ Iᵢ / τ_maxᵢ, FRD (what PX4's rate-integral terms are) |
@@ -74,6 +74,12 @@ pub struct Derived {
     receiver_last_signal_us: u64,
     /// `input_rc` samples written, and those written with the link lost.
     receiver_frames: (u16, u16),
+    /// EKF2's (pre-v1.14) IMU vibration metrics, `estimator_status.vibe`: low-passed (0.99 per
+    /// IMU sample) |Δθ × Δθ_prev| (rad², coning), |Δθ − Δθ_prev| (rad) and |Δv − Δv_prev|
+    /// (m/s) over consecutive IMU samples.
+    vibe: [f64; 3],
+    /// The previous IMU sample: its time (s), Δθ (rad) and Δv (m/s), body FRD.
+    imu_prev: Option<(f64, [f64; 3], [f64; 3])>,
 }
 
 /// PX4 `input_rc.input_source`: RC_INPUT_SOURCE_UNKNOWN (a simulated receiver).
@@ -160,7 +166,61 @@ impl Derived {
             euler: row.euler,
             rates_frd: w,
         });
+        self.observe_imu(row, w);
     }
+
+    /// Updates [`Derived::vibe`] at a new IMU sample: the sensor model's when it is on, else the
+    /// ideal rates and specific force of this row.
+    fn observe_imu(&mut self, row: &LogRow, rates_frd: [f64; 3]) {
+        let s = &row.sensors;
+        let (t, gyro, accel) = if s.imu_t.is_finite() {
+            (
+                s.imu_t,
+                frames::flu_to_frd(s.gyro),
+                frames::flu_to_frd(s.accel),
+            )
+        } else {
+            (row.t, rates_frd, frames::flu_to_frd(self.accel_flu))
+        };
+        let Some((t0, dang0, dvel0)) = self.imu_prev else {
+            self.imu_prev = Some((t, [0.0; 3], [0.0; 3]));
+            return;
+        };
+        let dt = t - t0;
+        if dt.is_nan() || dt <= 0.0 {
+            return;
+        }
+        let dang = gyro.map(|g| g * dt);
+        let dvel = accel.map(|a| a * dt);
+        let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let cross = [
+            dang[1] * dang0[2] - dang[2] * dang0[1],
+            dang[2] * dang0[0] - dang[0] * dang0[2],
+            dang[0] * dang0[1] - dang[1] * dang0[0],
+        ];
+        let metric = [
+            norm(cross),
+            norm([0, 1, 2].map(|k| dang[k] - dang0[k])),
+            norm([0, 1, 2].map(|k| dvel[k] - dvel0[k])),
+        ];
+        if dang0 != [0.0; 3] || dvel0 != [0.0; 3] {
+            for (v, m) in self.vibe.iter_mut().zip(metric) {
+                *v = 0.99 * *v + 0.01 * m;
+            }
+        }
+        self.imu_prev = Some((t, dang, dvel));
+    }
+}
+
+/// EKF2's (pre-v1.14) `estimator_status.innovation_check_flags`: a bit per measurement whose
+/// latest test ratio failed its gate (> 1): velocity (0), horizontal position (1), vertical
+/// position (2), magnetometer X, Y, Z (3–5, the filter's one heading test for all three).
+fn innovation_check_flags(n: &supertwist_sim::log::NavStatus) -> u16 {
+    let failed = |r: f64| u16::from(r > 1.0);
+    failed(n.velocity_test_ratio)
+        | (failed(n.position_test_ratio) << 1)
+        | (failed(n.height_test_ratio) << 2)
+        | (failed(n.heading_test_ratio) * 0b111) << 3
 }
 
 /// `mode_slot` of a mode: 1 + its number (manual 1 … autonomous 4).
@@ -393,6 +453,8 @@ impl<W: Write> UlogSink<W> {
                     .f32(0.0)
                     // The legacy LPE health and timeout flags, which EKF2 leaves 0.
                     .bytes(&[0, 0])
+                    .f32s(&self.derived.vibe)
+                    .u16(innovation_check_flags(&n))
                     .end()
             }
             t::ESTIMATOR_STATES => {

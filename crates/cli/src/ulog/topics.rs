@@ -535,6 +535,9 @@ pub const TOPICS: [Topic; 32] = [
             ("float", "time_slip"),
             ("uint8_t", "health_flags"),
             ("uint8_t", "timeout_flags"),
+            // Pre-v1.14 fields that Flight Review's main page still reads.
+            ("float[3]", "vibe"),
+            ("uint16_t", "innovation_check_flags"),
         ],
     ),
     // PX4 `msg/InputRc.msg` (v1.14): the simulated receiver of the pilot's sticks; 2 Hz and
