@@ -1287,8 +1287,8 @@ fn with_the_navigation_filter_the_log_overlays_estimate_and_groundtruth() {
     // The watchdog's innovation-check bits: set exactly where a test ratio is over its gate.
     let checks = es("innovation_check_flags");
     let ratio = |f: &str, i: usize| es(f)[i] > 1.0;
-    for i in 0..n {
-        let c = checks[i] as u16;
+    for (i, c) in checks.iter().enumerate() {
+        let c = *c as u16;
         assert_eq!(
             c & 1 == 1,
             ratio("vel_test_ratio", i),
