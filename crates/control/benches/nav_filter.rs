@@ -37,6 +37,7 @@ fn aligned(covariance_every: u32) -> Ekf {
     });
     f.align(
         &Vec3::new(0.0, 0.0, G),
+        &Vec3::zeros(),
         &Vec3::new(0.0, 20.0, -45.0),
         &Vec3::new(1.0, 2.0, 5.0),
     );

@@ -66,6 +66,19 @@ impl ImuModel {
         )
     }
 
+    /// The mean angular rate a still vehicle measures over `average_s` seconds (≥ 1 ms): the
+    /// gyro bias with the white noise of that mean (density / √average_s), rad/s (for the
+    /// filter's alignment).
+    pub fn gyro_at_rest(&mut self, average_s: f64) -> Vec3 {
+        let s = self.cfg.gyro_noise_density / average_s.max(1e-3).sqrt();
+        let r = &mut self.rng;
+        Vec3::new(
+            self.gyro_bias.x + gauss(r, s),
+            self.gyro_bias.y + gauss(r, s),
+            self.gyro_bias.z + gauss(r, s),
+        )
+    }
+
     /// The sample covering the motion from the previous call to this one (at `t_s`, s, with
     /// the true state `truth`); `None` at the first call or when time did not advance.
     pub fn sample(&mut self, t_s: f64, truth: &State) -> Option<ImuSample> {

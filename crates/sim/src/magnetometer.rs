@@ -60,6 +60,22 @@ impl MagModel {
         )
     }
 
+    /// The mean body field a still vehicle in `truth`'s attitude measures over `average_s`
+    /// seconds, with the white noise of that mean (noise / √(samples), at least one sample),
+    /// µT (for the filter's alignment).
+    pub fn at_rest(&mut self, truth: &State, average_s: f64) -> Vec3 {
+        let b = rotation_of(truth).transpose() * Vector3::from(self.cfg.field_ut);
+        let n = (self.cfg.rate_hz * average_s).max(1.0);
+        let s = self.cfg.noise_ut / n.sqrt();
+        let h = self.cfg.hard_iron_ut;
+        let r = &mut self.rng;
+        Vec3::new(
+            b.x + h[0] + gauss(r, s),
+            b.y + h[1] + gauss(r, s),
+            b.z + h[2] + gauss(r, s),
+        )
+    }
+
     /// A measurement if one is due at `t_s` (s), at the rate's instants n / rate.
     pub fn sample(&mut self, t_s: f64, truth: &State) -> Option<Vec3> {
         if self.next_s > t_s + T_EPS {

@@ -40,7 +40,8 @@
 //! barometer sample taken at the call is fused as the height; a magnetometer sample
 //! ([`crate::magnetometer`], stream 7) as the body field. The filter aligns at the first call
 //! with a valid fix, on the mean of the fixes and barometer samples of [`PAD_SETTLE_S`] on the
-//! pad (stream 8). The estimate's flags are the filter's health; the running errors of the
+//! pad (stream 8), and of that time's accelerometer, gyro (its mean is the gyro bias) and
+//! magnetometer samples (streams 6 and 7). The estimate's flags are the filter's health; the running errors of the
 //! estimate against the truth are [`SensorSuite::estimate_errors`].
 //!
 //! Apart from the correlated error, all noise is white, zero-mean Gaussian with the given standard deviation, drawn independently
@@ -73,7 +74,11 @@ use crate::scenario::sensors::{
 /// aligns on the mean of the GPS fixes, barometer samples and accelerometer samples of that
 /// time (the receiver is taken to have been tracking before t = 0), with the matching initial
 /// position variance. (The accelerometer's mean fixes the tilt within its bias: at a held
-/// heading the filter cannot tell a tilt error from an accelerometer bias.)
+/// heading the filter cannot tell a tilt error from an accelerometer bias.) The gyro's mean is
+/// taken as its bias (ArduPilot's gyro calibration at boot), with the filter's gyro density
+/// over √T as its initial standard deviation, and the magnetometer's mean gives the heading:
+/// one 100 Hz magnetometer sample (0.3 µT against a 20 µT horizontal field) put up to 1.5° into
+/// the initial heading, and the filter, still unsure of the gyro bias, took part of it for one.
 /// Aligning on one noisy fix instead made the estimate jump by the fix noise (up to 0.3 m at
 /// 0.36 m noise) in the first fusions while the vehicle sat on the ground, and the position
 /// loop, holding the take-off point of the first fix, tipped the vehicle at lift-off into a
@@ -381,6 +386,8 @@ impl SensorSuite {
                 .0
                 .hypot(c.gps.correlated_noise_m)
                 .max(0.01);
+            // The gyro bias is the pad's mean rate, known to the filter's density over √T.
+            initial_sigma[3] = defaults.gyro_noise / PAD_SETTLE_S.sqrt();
             let ekf = Ekf::new(EkfConfig {
                 initial_sigma,
                 gravity_mps2: gravity,
@@ -594,7 +601,8 @@ impl SensorSuite {
         if !nav.ekf.health().aligned {
             if fresh {
                 let accel = nav.imu.at_rest(truth, PAD_SETTLE_S);
-                let mag = mag.unwrap_or_else(|| nav.mag.measure(truth));
+                let gyro = nav.imu.gyro_at_rest(PAD_SETTLE_S);
+                let mag = nav.mag.at_rest(truth, PAD_SETTLE_S);
                 // The mean of the fixes and barometer samples of the pad time: the truth, the
                 // correlated GPS error of now and the baro bias, with the averaged white noise.
                 let (white, sz) = Self::pad_sigma(&self.cfg);
@@ -605,7 +613,7 @@ impl SensorSuite {
                     truth.position.y + gm[1] + gauss(r, white),
                     truth.position.z + self.cfg.baro.bias_m + gauss(r, sz),
                 );
-                nav.ekf.align(&accel, &mag, &p);
+                nav.ekf.align(&accel, &gyro, &mag, &p);
             } else {
                 out.position_valid = false;
                 out.altitude_valid = false;

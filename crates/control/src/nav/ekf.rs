@@ -47,9 +47,22 @@
 //! # Tuning (the [`EkfConfig`] default)
 //! The IMU densities are those of the TDK InvenSense ICM-42688-P datasheet (gyro
 //! 0.0028 °/s/√Hz, accelerometer 70 µg/√Hz) inflated 2×, for the unmodelled vibration and the
-//! discretisation; the bias random walks are documented choices, 10× those of the simulator's
-//! IMU model so that the filter keeps tracking the biases; the measurement noises are set by the
-//! user to the receiver's accuracy (the simulator passes its sensor section's).
+//! discretisation; the bias random walks are documented choices, 10× (gyro) and 3× (accelerometer)
+//! those of the simulator's IMU model so that the filter keeps tracking the biases; the
+//! measurement noises are set by the user to the receiver's accuracy (the simulator passes its
+//! sensor section's).
+//!
+//! # Attitude accuracy: what limits it
+//! The 3-axis magnetometer sees every rotation but one about the field B; gravity, through the
+//! GPS velocity, sees the tilt only up to the accelerometer bias (a tilt error δ and a bias
+//! g δ give the same hover). So at a held heading one combination is unobservable: a rotation
+//! about B with the horizontal bias that hides its tilt. On the forest-fire mission (heading
+//! east, B inclined 66°, the simulator's x bias 0.03 m/s²) that is 0.43° about B (0.17° of
+//! pitch, 0.39° of yaw), and only the mission's accelerations tell it apart, slowly. This is
+//! where the attitude error lies (measured per world axis: x 0.02°, y 0.17°, z 0.38° on the
+//! worst seed); [`Ekf::align`]'s tilt–bias correlation, the pad-averaged gyro bias and heading
+//! of the simulator's alignment, and the slower accelerometer bias walk bring its RMS over
+//! seeds 0–99 from 0.87° to 0.42° at worst (mean 0.37° to 0.27°).
 
 use nalgebra::{Matrix3, SMatrix, SVector, UnitQuaternion};
 
@@ -89,7 +102,10 @@ pub struct EkfConfig {
     pub accel_noise: Real,
     /// Gyro bias random walk, rad/s/√s. Default 1e-4 (a documented choice).
     pub gyro_bias_walk: Real,
-    /// Accelerometer bias random walk, m/s²/√s. Default 1e-3 (a documented choice).
+    /// Accelerometer bias random walk, m/s²/√s. Default 3e-4 (a documented choice: 3× the
+    /// simulator's IMU; 1e-3 forgot what the manoeuvres had told of the bias, and the
+    /// forest-fire mission's attitude error RMS over seeds 0–99 was 0.446° at worst instead
+    /// of 0.420°).
     pub accel_bias_walk: Real,
     /// GPS horizontal position noise (standard deviation), m. Default 0.5.
     pub gps_position_noise_m: Real,
@@ -119,7 +135,9 @@ pub struct EkfConfig {
     /// 1 kHz IMU.
     pub covariance_every: u32,
     /// Initial standard deviations at alignment: position m, velocity m/s, attitude rad, gyro
-    /// bias rad/s, accelerometer bias m/s². Default [0.5, 0.1, 0.01, 0.005, 0.05].
+    /// bias rad/s, accelerometer bias m/s². Default [0.5, 0.1, 0.01, 0.005, 0.05]. The attitude's
+    /// is the part independent of the accelerometer bias ([`Ekf::align`] adds the levelling's
+    /// correlation with it); the gyro bias's is that of the rate averaged at alignment.
     pub initial_sigma: [Real; 5],
 }
 
@@ -130,7 +148,7 @@ impl Default for EkfConfig {
             gyro_noise: 9.8e-5,
             accel_noise: 1.4e-3,
             gyro_bias_walk: 1e-4,
-            accel_bias_walk: 1e-3,
+            accel_bias_walk: 3e-4,
             gps_position_noise_m: 0.5,
             gps_velocity_noise_mps: 0.1,
             baro_noise_m: 0.2,
@@ -288,19 +306,53 @@ impl Ekf {
     }
 
     /// Starts the filter at rest: roll and pitch from the specific force `accel` (m/s², body,
-    /// the vehicle still), heading from the magnetometer's body field `mag` (any unit),
-    /// position `position` (m), zero velocity and biases, the initial covariance. The position
-    /// and the height count as just fused (the caller aligns on a fix and a barometer sample).
-    pub fn align(&mut self, accel: &Vec3, mag: &Vec3, position: &Vec3) {
-        let roll = atan2(accel.y, accel.z);
-        let pitch = atan2(-accel.x, sqrt(accel.y * accel.y + accel.z * accel.z));
-        let yaw = self.heading_of(mag, roll, pitch);
-        self.q = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+    /// the vehicle still), the gyro bias from the angular rate `gyro` (rad/s, body, the vehicle
+    /// still: the gyro calibration at boot of ArduPilot's `INS_GYR_CAL`), heading from the
+    /// magnetometer's body field `mag` (any unit), position `position` (m), zero velocity and
+    /// accelerometer bias, the initial covariance. Pass means over the time on the pad: their
+    /// noise then averages out. The position and the height count as just fused (the caller
+    /// aligns on a fix and a barometer sample).
+    ///
+    /// The accelerometer bias is still unknown, and the levelling took it for a tilt: the tilt
+    /// error is b_a/g, and the heading levelled with that tilt carries it too (2.2 times over
+    /// at a 66° inclination). So the initial covariance correlates the attitude error with the
+    /// accelerometer bias error, δθ = M δb_a (M the alignment's sensitivity to the specific
+    /// force, taken by central differences), on top of the independent
+    /// [`EkfConfig::initial_sigma`]: P_θθ = σ_θ² I + M P_ba Mᵀ, P_θ,ba = M P_ba (Groves,
+    /// "Principles of GNSS, Inertial, and Multisensor Integrated Navigation Systems", 2nd ed.,
+    /// § 14.2.4). Whatever later tells the bias (a manoeuvre, the magnetometer) then corrects
+    /// the tilt and the heading with it.
+    pub fn align(&mut self, accel: &Vec3, gyro: &Vec3, mag: &Vec3, position: &Vec3) {
+        self.q = self.levelled_attitude(accel, mag);
         self.p = *position;
         self.v = Vec3::zeros();
-        self.bg = Vec3::zeros();
+        self.bg = if crate::math::vec_finite(gyro) {
+            *gyro
+        } else {
+            Vec3::zeros()
+        };
         self.ba = Vec3::zeros();
         self.reset_covariance();
+        // M: ∂δθ/∂b_a, with the true attitude that of the unbiased force accel − b_a.
+        let eps: Real = 0.01;
+        let inv = self.q.inverse();
+        let mut m = Matrix3::<Real>::zeros();
+        for i in 0..3 {
+            let mut d = Vec3::zeros();
+            d[i] = eps;
+            let plus = (self.levelled_attitude(&(accel - d), mag) * inv).scaled_axis();
+            let minus = (self.levelled_attitude(&(accel + d), mag) * inv).scaled_axis();
+            m.set_column(i, &((plus - minus) / (2.0 * eps)));
+        }
+        let p_ba = self.cov.fixed_view::<3, 3>(IBA, IBA).into_owned();
+        let cross = m * p_ba;
+        let tilt = self.cov.fixed_view::<3, 3>(ITH, ITH) + cross * m.transpose();
+        self.cov.fixed_view_mut::<3, 3>(ITH, ITH).copy_from(&tilt);
+        self.cov.fixed_view_mut::<3, 3>(ITH, IBA).copy_from(&cross);
+        self.cov
+            .fixed_view_mut::<3, 3>(IBA, ITH)
+            .copy_from(&cross.transpose());
+        self.condition();
         self.buffer.clear();
         self.buffer.push(self.time_s, self.p, self.v);
         self.aligned = true;
@@ -308,6 +360,15 @@ impl Ekf {
         self.last_baro_s = self.time_s;
         self.last_heading_s = self.time_s;
         self.gps_rejected_since = None;
+    }
+
+    /// The attitude of the levelling: roll and pitch from the specific force `accel` at rest,
+    /// yaw from the body field `mag` levelled with them.
+    fn levelled_attitude(&self, accel: &Vec3, mag: &Vec3) -> UnitQuaternion<Real> {
+        let roll = atan2(accel.y, accel.z);
+        let pitch = atan2(-accel.x, sqrt(accel.y * accel.y + accel.z * accel.z));
+        let yaw = self.heading_of(mag, roll, pitch);
+        UnitQuaternion::from_euler_angles(roll, pitch, yaw)
     }
 
     /// The heading (rad) of the body field `mag` levelled with `roll` and `pitch` (rad).
@@ -681,6 +742,7 @@ mod tests {
         let mut f = Ekf::new(EkfConfig::default());
         f.align(
             &still().specific_force,
+            &Vec3::zeros(),
             &mag_level_east(),
             &Vec3::new(1.0, 2.0, 0.0),
         );
@@ -702,13 +764,60 @@ mod tests {
         let f_body = r.transpose() * Vec3::new(0.0, 0.0, G);
         let m_body = r.transpose() * mag_level_east();
         let mut f = Ekf::new(EkfConfig::default());
-        f.align(&f_body, &m_body, &Vec3::zeros());
+        f.align(&f_body, &Vec3::zeros(), &m_body, &Vec3::zeros());
         let (roll, pitch, yaw) = f.attitude().euler_angles();
         assert!(
             (roll - 0.1).abs() < 1e-5 && (pitch + 0.05).abs() < 1e-5,
             "{roll} {pitch}"
         );
         assert!((yaw - 0.7).abs() < 1e-5, "{yaw}");
+    }
+
+    #[test]
+    fn alignment_correlates_the_attitude_with_the_accelerometer_bias() {
+        // Level, facing east: a bias b along the nose reads as a pitch of b/g (a rotation
+        // about the world y axis), one to the left as a roll of −b/g, and the heading levelled
+        // with that pitch is off by tan(66°) = 2.25 times as much (the field's inclination).
+        let f = aligned();
+        let p = f.covariance();
+        let s2 = 0.05 * 0.05;
+        let tol = 0.02 * s2 / G;
+        assert!(
+            (p[(ITH + 1, IBA)] - s2 / G).abs() < tol,
+            "{}",
+            p[(ITH + 1, IBA)]
+        );
+        assert!(
+            (p[(ITH, IBA + 1)] + s2 / G).abs() < tol,
+            "{}",
+            p[(ITH, IBA + 1)]
+        );
+        let ratio = p[(ITH + 2, IBA)] / p[(ITH + 1, IBA)];
+        assert!((ratio.abs() - 2.25).abs() < 0.05, "{ratio}");
+        // The vertical bias does not tilt.
+        assert!(p[(ITH, IBA + 2)].abs() < tol && p[(ITH + 1, IBA + 2)].abs() < tol);
+        assert_healthy_covariance(&f);
+    }
+
+    #[test]
+    fn alignment_takes_the_still_gyro_rate_as_its_bias() {
+        let mut f = Ekf::new(EkfConfig::default());
+        let bias = Vec3::new(0.002, -0.0015, 0.001);
+        f.align(
+            &still().specific_force,
+            &bias,
+            &mag_level_east(),
+            &Vec3::zeros(),
+        );
+        assert_eq!(f.biases().0, bias);
+        // Predicting from the biased gyro then keeps the attitude.
+        for _ in 0..10_000 {
+            f.predict(&ImuSample {
+                angular_rate: bias,
+                ..still()
+            });
+        }
+        assert!(f.estimate().euler.norm() < 1e-6, "{}", f.estimate().euler);
     }
 
     #[test]
@@ -762,6 +871,7 @@ mod tests {
         // Aligned 1 m off in x and with a 0.3 m/s velocity error to remove.
         f.align(
             &still().specific_force,
+            &Vec3::zeros(),
             &mag_level_east(),
             &Vec3::new(1.0, -0.5, 0.0),
         );
