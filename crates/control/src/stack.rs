@@ -26,7 +26,9 @@
 //! - Stick angles ([`HorizontalSetpoint::Attitude`]): φ̇_r = θ̇_r = 0, φ̈_r = θ̈_r = 0. The pilot's
 //!   stick is a step-like input; differentiating it would put a torque spike on every stick move
 //!   (PX4 likewise feeds no attitude-setpoint rate in Stabilized). The surface slope k shapes the
-//!   response: on the sliding surface φ̇ = k(φ_r − φ).
+//!   response: on the sliding surface φ̇ = k(φ_r − φ). (After a switch from a position
+//!   setpoint, the position loop's reference rate decays to zero through its filter, in about
+//!   60 ms, rather than stepping to zero.)
 //! - Position-loop angles ([`HorizontalSetpoint::Position`]): φ̇_r, θ̇_r are a backward difference,
 //!   low-pass filtered with time constant [`REF_RATE_FILTER_TAU_S`], of the roll and pitch that
 //!   the *reference* acceleration alone requires (the inversion of eq. (28) applied to ẍ_r, ÿ_r
@@ -89,6 +91,10 @@ use channel::{PITCH, ROLL, X, Y, YAW, Z};
 /// constant 1/k = 0.1 s, so that the feed-forward lags little and 1 kHz noise is attenuated.
 pub const REF_RATE_FILTER_TAU_S: Real = 0.02;
 
+/// Time constant over which the bumpless preload's share of the old law's own step change is
+/// faded out of the attitude integrals after a switch, s ([`ControlStack::preload_for_continuity`]).
+pub const TRANSFER_FADE_S: Real = 0.05;
+
 /// What one stack update produced.
 ///
 /// Under `law = "pid"`, `sigma`, `sta_integral`, `known` and `virtual_control` hold the PID's
@@ -149,11 +155,14 @@ struct RefRate {
 }
 
 impl RefRate {
+    /// One step of a position setpoint with feed-forward attitude `refs` (rad). The first step
+    /// after a reset or an attitude setpoint differences nothing: it takes `refs` as the
+    /// previous value and carries the rate on.
     fn step(&self, refs: [Real; 2], dt: Real) -> RefRate {
         if !self.valid {
             return RefRate {
                 prev: refs,
-                rate: [0.0; 2],
+                rate: self.rate,
                 valid: true,
             };
         }
@@ -170,6 +179,21 @@ impl RefRate {
             valid: true,
         }
     }
+
+    /// One step of an attitude setpoint: no feed-forward attitude to difference, and the rate
+    /// decays through the filter as if its input were constant (to 5 % in 3τ = 60 ms).
+    fn decay(&self, dt: Real) -> RefRate {
+        let a = if valid_dt(dt) {
+            dt / (REF_RATE_FILTER_TAU_S + dt)
+        } else {
+            0.0
+        };
+        RefRate {
+            prev: self.prev,
+            rate: self.rate.map(|r| r * (1.0 - a)),
+            valid: false,
+        }
+    }
 }
 
 /// Everything the laws compute for one step, before the mixer and without changing any state.
@@ -183,6 +207,7 @@ struct Eval {
     u_cmd: [Real; 4],
     euler_ref: Vec3,
     ref_rate: RefRate,
+    att_refs: attitude::AttitudeRefs,
     law_saturation: [Saturation; 6],
 }
 
@@ -200,6 +225,12 @@ pub struct ControlStack {
     last_saturation: [Saturation; 6],
     lead: MotorLead,
     pid: PidStack,
+    /// The attitude references of the last STA update (None after a reset or a PID update):
+    /// what the old setpoint asks of the attitude law, for the bumpless preload.
+    last_att_refs: Option<attitude::AttitudeRefs>,
+    /// The part of the roll, pitch and yaw integrals that the last preload put in for the old
+    /// law's own step change (rad/s²), faded out over [`TRANSFER_FADE_S`].
+    transfer: [Real; 3],
 }
 
 impl Default for ControlStack {
@@ -232,6 +263,8 @@ impl ControlStack {
             last_saturation: [Saturation::None; 6],
             lead: MotorLead::NEW,
             pid: PidStack::default(),
+            last_att_refs: None,
+            transfer: [0.0; 3],
         }
     }
 
@@ -255,6 +288,8 @@ impl ControlStack {
         last_saturation: [Saturation::None; 6],
         lead: MotorLead::NEW,
         pid: PidStack::UNCONFIGURED,
+        last_att_refs: None,
+        transfer: [0.0; 3],
     };
 
     /// Zeroes the integrals and filters; the last output becomes [`StackOutput::ZERO`] (no rotor
@@ -269,6 +304,8 @@ impl ControlStack {
         self.last_saturation = [Saturation::None; 6];
         self.lead.reset();
         self.pid.reset();
+        self.last_att_refs = None;
+        self.transfer = [0.0; 3];
     }
 
     /// Pushes the configuration in: the STA gains, the mixer of the nominal parameters and the
@@ -318,6 +355,8 @@ impl ControlStack {
     ) -> &StackOutput {
         if cfg.law == ControlLaw::Pid {
             self.last = self.pid.update(cfg, &self.mixer, est, sp, dt);
+            self.last_att_refs = None;
+            self.transfer = [0.0; 3];
             if valid_dt(dt) {
                 self.last_dt = dt;
             }
@@ -348,7 +387,17 @@ impl ControlStack {
                 sta.reset();
             }
         }
+        if valid_dt(dt) {
+            let a = dt / (TRANSFER_FADE_S + dt);
+            for (j, i) in [ROLL, PITCH, YAW].into_iter().enumerate() {
+                let d = self.transfer[j] * a;
+                let v = self.sta[i].integral() - d;
+                self.sta[i].preload(v);
+                self.transfer[j] -= d;
+            }
+        }
         self.ref_rate = e.ref_rate;
+        self.last_att_refs = Some(e.att_refs);
         if valid_dt(dt) {
             self.last_dt = dt;
         }
@@ -373,7 +422,10 @@ impl ControlStack {
     /// - z (altitude setpoint): v5 such that U1 is unchanged;
     /// - x/y (position setpoint): v1, v3 such that the roll/pitch references the position law
     ///   produces equal the previous `euler_ref` (within the tilt limit);
-    /// - φ, θ, ψ: v7, v9, v11 such that U2..U4 are unchanged.
+    /// - φ, θ, ψ: v7, v9, v11 such that U2..U4 are unchanged. The share of that which is the old
+    ///   law's own change over the step (what its references give on this estimate, against
+    ///   the previous step's output) is faded out of the integrals over [`TRANSFER_FADE_S`]
+    ///   after the switch, so that estimate noise does not accumulate in them over switches.
     ///
     /// Equality is exact (to rounding) when no integral bound or tilt limit is hit and `update`
     /// is given the same `dt` as the previous step; the first integration step then moves U by
@@ -401,6 +453,16 @@ impl ControlStack {
         let dt = self.last_dt;
         let target = self.last.u_cmd;
         let prev_ref = self.last.euler_ref;
+        // The feed-forward attitude is not differenced across the switch: the new setpoint's
+        // reference acceleration may differ from the old one's (a hold has none), and the step
+        // between them, through the 20 ms rate filter, was a roll/pitch rate impulse of up to
+        // 0.5 rad/s (a 0.01 rad step) that the attitude preload then absorbed into the
+        // integrals, as a bump to unwind at α. The position law's own integrals take up the
+        // step (the x/y preload below), so the reference attitude is continuous; its rate
+        // carries on from the filter's.
+        if self.ref_rate.valid {
+            self.ref_rate.prev = self.feed_forward_attitude(p, sp, &Trig::of(&est.euler));
+        }
 
         match sp.vertical {
             VerticalSetpoint::Thrust { .. } => self.sta[Z].reset(),
@@ -425,10 +487,29 @@ impl ControlStack {
             }
         }
 
+        // U2..U4 are kept exactly, as U1. But part of what that puts into the integrals is the
+        // old law's own change over this step, U(previous step) − U(old references, this
+        // estimate), which is not the switch's: on a noisy estimate σ chatters about 0, and the
+        // flip of λ|σ|^½ sign(σ) alone is up to 2λ|σ|^½ (4 rad/s² at |σ| = 0.02 rad/s); the
+        // gyroscopic feed-forward, on the last rotor commands, moved by up to 20 rad/s² in one
+        // step. Kept in the integral, where it unwinds only at α (5 rad/s³), it added up over
+        // random switching on the navigation filter (roll integral up to 34 rad/s² in
+        // `theorem3_sensors.toml`, 42 with an earlier filter). That part is faded
+        // out of the integrals over TRANSFER_FADE_S after the switch (`transfer`); the switch's
+        // own part, the references' change, stays. After a reset or a PID step there are no
+        // old references, and nothing to fade.
         let e = self.evaluate(cfg, est, sp, dt);
-        let v_att = attitude::virtual_controls(p, [target[1], target[2], target[3]]);
+        let exact = attitude::virtual_controls(p, [target[1], target[2], target[3]]);
+        let old_now = self.last_att_refs.map(|refs| {
+            let omega_r = attitude::residual_rotor_speed(&self.last.rotor_speed_cmd);
+            let k_att = [g.k[ROLL], g.k[PITCH], g.k[YAW]];
+            let old = attitude::surfaces(p, k_att, est, &refs, omega_r);
+            let out = |j: usize, i: usize| self.sta[i].output(old[j].sigma) + old[j].known;
+            [out(0, ROLL), out(1, PITCH), out(2, YAW)]
+        });
         for (j, i) in [ROLL, PITCH, YAW].into_iter().enumerate() {
-            self.sta[i].preload_for_output(e.sigma[i], v_att[j] - e.known[i]);
+            self.sta[i].preload_for_output(e.sigma[i], exact[j] - e.known[i]);
+            self.transfer[j] = old_now.map_or(0.0, |o| exact[j] - o[j]);
         }
     }
 
@@ -471,10 +552,16 @@ impl ControlStack {
             HorizontalSetpoint::Attitude { roll, pitch } => {
                 let r = laws::clamp(finite_or_zero(roll), -tilt_limit, tilt_limit);
                 let q = laws::clamp(finite_or_zero(pitch), -tilt_limit, tilt_limit);
-                // No position-loop feed-forward to differentiate: start afresh (rate 0) on the
-                // next position setpoint, instead of differencing stick angles against it.
-                e.ref_rate = RefRate::default();
-                (r, q, [0.0; 2])
+                // No position-loop feed-forward to differentiate; the stick angles are taken
+                // as constants. A rate left by the position loop decays through the filter
+                // instead of vanishing: dropping it at once was a step in σ at the switch
+                // into a stick mode (up to 1 rad/s, from an acceleration step of the
+                // mission's trajectory), which the bumpless preload put into the attitude
+                // integrals (33 rad/s² on the roll in `theorem3_sensors.toml` run 11), to
+                // unwind at α over seconds. The next position setpoint starts its
+                // differencing afresh, from the rate left.
+                e.ref_rate = self.ref_rate.decay(dt);
+                (r, q, e.ref_rate.rate)
             }
             HorizontalSetpoint::Position { x, y } => {
                 let s = position::surfaces(p, [g.k[X], g.k[Y]], est, &x, &y);
@@ -494,29 +581,7 @@ impl ControlStack {
                 }
                 // Feed-forward rate: differentiate only the attitude that the *reference*
                 // acceleration needs, never the feedback part (see the module docs).
-                let z_acc = match sp.vertical {
-                    VerticalSetpoint::Altitude(r) => finite_or_zero(r.acc),
-                    VerticalSetpoint::Thrust { .. } => 0.0,
-                };
-                let a = [finite_or_zero(x.acc), finite_or_zero(y.acc)];
-                // With no horizontal reference acceleration the feed-forward attitude is level
-                // (exactly: asin(0) = 0), so it is not computed.
-                let ff = if a[0] == 0.0 && a[1] == 0.0 {
-                    [0.0; 2]
-                } else {
-                    let a_norm = crate::math::sqrt(
-                        a[0] * a[0] + a[1] * a[1] + (p.gravity + z_acc) * (p.gravity + z_acc),
-                    );
-                    let t = position::desired_attitude_at(
-                        p,
-                        &self.tilt,
-                        a,
-                        p.mass * a_norm,
-                        trig.sp,
-                        trig.cp,
-                    );
-                    [t.roll, t.pitch]
-                };
+                let ff = self.feed_forward_attitude(p, sp, &trig);
                 e.ref_rate = self.ref_rate.step(ff, dt);
                 (tilt.roll, tilt.pitch, e.ref_rate.rate)
             }
@@ -548,7 +613,40 @@ impl ControlStack {
         let tau = attitude::torques(p, v);
         e.u_cmd = [u1, tau[0], tau[1], tau[2]];
         e.euler_ref = refs.euler;
+        e.att_refs = refs;
         e
+    }
+}
+
+impl ControlStack {
+    /// The roll and pitch (rad) that the reference acceleration of a position setpoint `sp`
+    /// alone requires (the inversion of eq. (28) applied to ẍ_r, ÿ_r and g + z̈_r), at the
+    /// estimated attitude `trig`: what the reference-rate filter differentiates. Level for
+    /// other setpoints and without a horizontal reference acceleration.
+    fn feed_forward_attitude(
+        &self,
+        p: &crate::NominalParams,
+        sp: &Setpoint,
+        trig: &Trig,
+    ) -> [Real; 2] {
+        let HorizontalSetpoint::Position { x, y } = sp.horizontal else {
+            return [0.0; 2];
+        };
+        let z_acc = match sp.vertical {
+            VerticalSetpoint::Altitude(r) => finite_or_zero(r.acc),
+            VerticalSetpoint::Thrust { .. } => 0.0,
+        };
+        let a = [finite_or_zero(x.acc), finite_or_zero(y.acc)];
+        // With no horizontal reference acceleration the feed-forward attitude is level
+        // (exactly: asin(0) = 0), so it is not computed.
+        if a[0] == 0.0 && a[1] == 0.0 {
+            return [0.0; 2];
+        }
+        let a_norm = crate::math::sqrt(
+            a[0] * a[0] + a[1] * a[1] + (p.gravity + z_acc) * (p.gravity + z_acc),
+        );
+        let t = position::desired_attitude_at(p, &self.tilt, a, p.mass * a_norm, trig.sp, trig.cp);
+        [t.roll, t.pitch]
     }
 }
 
