@@ -43,6 +43,19 @@
 //! to 15 or 25 rad/s (67 %, 63 %, and the 25/50 case above 0.3°), r = 3 (70 %, 25/50 at 0.2°),
 //! a third-order filter with r = 6.5 or 8 (62 %, 62.5 %, 95th percentiles 1.3 m and 3.4 m).
 //!
+//! Measured again after the bumpless-preload fix (`crate::stack`: switches no longer wind the
+//! attitude integrals on noisy estimates), which removed most of those failures: this law
+//! 200/200 flown, success 72.5 % (paper law 70.5 %, no failure); the second-order lead 3
+//! failures (two touchdowns at 1.01 m/s, one flyaway on a motor 18 % faster than the nominal,
+//! over-led), 70.5 %; the third order with its third pole at 3 ω_f instead of ω_f 0 failures,
+//! 72 %, and less hover cycle (0.0061 N m, 1.2 rad/s at 50/50; 0.0135 N m at 25/25), but on the
+//! same campaign with 25 rad/s motors (plant and nominal) 46 of 200 runs crashed against 16
+//! with this law (paper law: 152); a filter bandwidth held at 250 rad/s for slow motors met the
+//! 25/25 torque target (0.0071 N m) but failed 97 of those 200 (before the fix, when this law
+//! failed 14); a third-order Butterworth
+//! filter at 250 rad/s left more cycle at 50/50 (0.0091 N m, 2.3 rad/s). This law stays the
+//! default: the robust end of that trade.
+//!
 //! # Why this candidate, and r = 5
 //! The limit cycle comes from the actuator's phase lag, so the remedy is to take the lag out of
 //! the loop; the others do not touch it. An implicit (backward-Euler) discretisation removes the

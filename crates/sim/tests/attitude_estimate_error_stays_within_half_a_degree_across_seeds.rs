@@ -8,18 +8,12 @@
 //! 0–99 (0.273° mean, 0.420° worst, seed 34): `cargo test --release -p supertwist-sim --test
 //! attitude_estimate_error_stays_within_half_a_degree_across_seeds -- --ignored`.
 
+mod repo_scenarios;
+
 use supertwist_sim::{run_with_sensors, NullSink, RunOptions, Scenario, SensorSuite};
 
 fn scenario(seed: u64) -> Scenario {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/forest_fire_sensors.toml"
-    );
-    let mut s = Scenario::from_toml_str(
-        &std::fs::read_to_string(path).unwrap(),
-        "forest_fire_sensors.toml",
-    )
-    .unwrap();
+    let mut s = repo_scenarios::load("forest_fire_sensors.toml");
     s.sim.seed = seed;
     s
 }

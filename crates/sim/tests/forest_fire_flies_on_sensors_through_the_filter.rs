@@ -2,18 +2,12 @@
 //! (`scenarios/forest_fire_sensors.toml`, `[estimator] kind = "ekf"`) completes, lands softly,
 //! tracks as closely as the acceptance asks, and the filter's estimate stays close to the truth.
 
+mod repo_scenarios;
+
 use supertwist_sim::{run_with_sensors, MemorySink, RunOptions, Scenario, SensorSuite};
 
 fn scenario() -> Scenario {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/forest_fire_sensors.toml"
-    );
-    Scenario::from_toml_str(
-        &std::fs::read_to_string(path).unwrap(),
-        "forest_fire_sensors.toml",
-    )
-    .unwrap()
+    repo_scenarios::load("forest_fire_sensors.toml")
 }
 
 #[test]

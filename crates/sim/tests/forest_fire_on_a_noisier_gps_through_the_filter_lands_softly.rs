@@ -3,18 +3,12 @@
 //! a 50 Hz barometer of 0.2 m noise completes, touches down at ≤ 0.5 m/s, and tracks its
 //! autonomous reference with a true RMSE ≤ 0.3 m (issue 11's second acceptance case).
 
+mod repo_scenarios;
+
 use supertwist_sim::{run_with_sensors, MemorySink, RunOptions, Scenario, SensorSuite};
 
 fn scenario() -> Scenario {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/forest_fire_sensors.toml"
-    );
-    let mut s = Scenario::from_toml_str(
-        &std::fs::read_to_string(path).unwrap(),
-        "forest_fire_sensors.toml",
-    )
-    .unwrap();
+    let mut s = repo_scenarios::load("forest_fire_sensors.toml");
     s.sensors.gps.rate_hz = 10.0;
     s.sensors.gps.noise_m = 0.5;
     s.sensors.gps.latency_s = 0.1;

@@ -3,19 +3,13 @@
 //! [0, 0.5] m, plant error, wind) completes, finishes its mission and lands in ≥ 99 % of the
 //! runs; the `[campaign.sensors]` draws reach the filter of each run.
 
+mod repo_scenarios;
+
 use supertwist_sim::campaign::{run_campaign, variant, Quiet};
 use supertwist_sim::{Scenario, SensorSuite};
 
 fn scenario() -> Scenario {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/theorem3_sensors.toml"
-    );
-    Scenario::from_toml_str(
-        &std::fs::read_to_string(path).unwrap(),
-        "theorem3_sensors.toml",
-    )
-    .unwrap()
+    repo_scenarios::load("theorem3_sensors.toml")
 }
 
 /// Runs `runs` variants of the campaign (seed 0) and checks that at least `min_fraction` of

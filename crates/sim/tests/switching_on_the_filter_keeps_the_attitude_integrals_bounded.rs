@@ -11,6 +11,8 @@
 //! 33.5 rad/s² (run 11; 13.6 in run 9), over all 200 runs 33.5 on the filter and 37.7 on the
 //! true state; after it, 7.5 and 7.1 over all 200.
 
+mod repo_scenarios;
+
 use supertwist_sim::campaign::variant;
 use supertwist_sim::scenario::EstimatorKind;
 use supertwist_sim::{run_with_sensors, MemorySink, RunOptions, Scenario, SensorSuite};
@@ -19,15 +21,7 @@ use supertwist_sim::{run_with_sensors, MemorySink, RunOptions, Scenario, SensorS
 const BOUND: f64 = 12.0;
 
 fn scenario() -> Scenario {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/theorem3_sensors.toml"
-    );
-    Scenario::from_toml_str(
-        &std::fs::read_to_string(path).unwrap(),
-        "theorem3_sensors.toml",
-    )
-    .unwrap()
+    repo_scenarios::load("theorem3_sensors.toml")
 }
 
 /// The largest |v| of the roll and pitch integrals over run `index`, on the filter or, with
