@@ -49,14 +49,19 @@ impl MagModel {
 
     /// One body-field measurement of `truth`, µT.
     pub fn measure(&mut self, truth: &State) -> Vec3 {
+        self.noisy_field(truth, self.cfg.noise_ut)
+    }
+
+    /// The body field in `truth`'s attitude plus the hard-iron offset and white noise of
+    /// standard deviation `sigma` µT per axis.
+    fn noisy_field(&mut self, truth: &State, sigma: f64) -> Vec3 {
         let b = rotation_of(truth).transpose() * Vector3::from(self.cfg.field_ut);
-        let s = self.cfg.noise_ut;
         let h = self.cfg.hard_iron_ut;
         let r = &mut self.rng;
         Vec3::new(
-            b.x + h[0] + gauss(r, s),
-            b.y + h[1] + gauss(r, s),
-            b.z + h[2] + gauss(r, s),
+            b.x + h[0] + gauss(r, sigma),
+            b.y + h[1] + gauss(r, sigma),
+            b.z + h[2] + gauss(r, sigma),
         )
     }
 
@@ -64,16 +69,8 @@ impl MagModel {
     /// seconds, with the white noise of that mean (noise / √(samples), at least one sample),
     /// µT (for the filter's alignment).
     pub fn at_rest(&mut self, truth: &State, average_s: f64) -> Vec3 {
-        let b = rotation_of(truth).transpose() * Vector3::from(self.cfg.field_ut);
         let n = (self.cfg.rate_hz * average_s).max(1.0);
-        let s = self.cfg.noise_ut / n.sqrt();
-        let h = self.cfg.hard_iron_ut;
-        let r = &mut self.rng;
-        Vec3::new(
-            b.x + h[0] + gauss(r, s),
-            b.y + h[1] + gauss(r, s),
-            b.z + h[2] + gauss(r, s),
-        )
+        self.noisy_field(truth, self.cfg.noise_ut / n.sqrt())
     }
 
     /// A measurement if one is due at `t_s` (s), at the rate's instants n / rate.
