@@ -1003,10 +1003,11 @@ pub fn estimate_errors(rows: &[LogRow]) -> Option<serde_json::Value> {
     };
     let mut acc = [(0.0_f64, 0.0_f64); 3];
     for r in rows {
-        let (ra, rb) = (rotation_zyx(r.euler), rotation_zyx(r.est.euler));
+        let rot = |e: [f64; 3]| supertwist_model::kinematics::rotation(&e.into());
+        let (ra, rb) = (rot(r.euler), rot(r.est.euler));
         // trace(Raᵀ Rb) = 1 + 2 cos θ.
         let tr: f64 = (0..3)
-            .map(|i| (0..3).map(|j| ra[j][i] * rb[j][i]).sum::<f64>())
+            .map(|i| (0..3).map(|j| ra[(j, i)] * rb[(j, i)]).sum::<f64>())
             .sum();
         let att = ((tr - 1.0) / 2.0).clamp(-1.0, 1.0).acos();
         for (a, e) in acc
@@ -1025,18 +1026,6 @@ pub fn estimate_errors(rows: &[LogRow]) -> Option<serde_json::Value> {
         "velocity_mps": entry(acc[1]),
         "attitude_rad": entry(acc[2]),
     }))
-}
-
-/// R = R_z(ψ) R_y(θ) R_x(φ) of Euler angles [φ, θ, ψ] (eq. 1), rows of the matrix.
-fn rotation_zyx(e: [f64; 3]) -> [[f64; 3]; 3] {
-    let (sf, cf) = e[0].sin_cos();
-    let (st, ct) = e[1].sin_cos();
-    let (sp, cp) = e[2].sin_cos();
-    [
-        [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
-        [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
-        [-st, ct * sf, ct * cf],
-    ]
 }
 
 #[cfg(test)]

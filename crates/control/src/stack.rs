@@ -388,19 +388,21 @@ impl ControlStack {
             }
         }
         if valid_dt(dt) {
-            let a = dt / (TRANSFER_FADE_S + dt);
-            for (j, i) in [ROLL, PITCH, YAW].into_iter().enumerate() {
-                let d = self.transfer[j] * a;
-                let v = self.sta[i].integral() - d;
-                self.sta[i].preload(v);
-                self.transfer[j] -= d;
+            // Nothing to fade (the usual case, long after a switch): the integrals stay as the
+            // step left them.
+            if self.transfer != [0.0; 3] {
+                let a = dt / (TRANSFER_FADE_S + dt);
+                for (j, i) in [ROLL, PITCH, YAW].into_iter().enumerate() {
+                    let d = self.transfer[j] * a;
+                    let v = self.sta[i].integral() - d;
+                    self.sta[i].preload(v);
+                    self.transfer[j] -= d;
+                }
             }
+            self.last_dt = dt;
         }
         self.ref_rate = e.ref_rate;
         self.last_att_refs = Some(e.att_refs);
-        if valid_dt(dt) {
-            self.last_dt = dt;
-        }
         self.last_saturation = sat;
         self.last = StackOutput {
             rotor_speed_cmd,

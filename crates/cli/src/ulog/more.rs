@@ -78,8 +78,9 @@ pub struct Derived {
     /// IMU sample) |Δθ × Δθ_prev| (rad², coning), |Δθ − Δθ_prev| (rad) and |Δv − Δv_prev|
     /// (m/s) over consecutive IMU samples.
     vibe: [f64; 3],
-    /// The previous IMU sample: its time (s), Δθ (rad) and Δv (m/s), body FRD.
-    imu_prev: Option<(f64, [f64; 3], [f64; 3])>,
+    /// The previous IMU sample's time (s) and, from the second sample on, its Δθ (rad) and Δv
+    /// (m/s), body FRD.
+    imu_prev: Option<(f64, Option<ImuDeltas>)>,
 }
 
 /// PX4 `input_rc.input_source`: RC_INPUT_SOURCE_UNKNOWN (a simulated receiver).
@@ -106,6 +107,9 @@ pub fn rc_channel_values(sticks: [f64; 4], mode_slot: u8) -> [u16; RC_CHANNELS a
     ]
 }
 
+/// One IMU sample's Δθ (rad) and Δv (m/s), body FRD.
+type ImuDeltas = ([f64; 3], [f64; 3]);
+
 /// What [`Derived`] keeps of the previous row.
 #[derive(Clone, Copy, Debug)]
 struct Previous {
@@ -119,22 +123,10 @@ struct Previous {
     rates_frd: [f64; 3],
 }
 
-/// Z-Y-X rotation of Euler angles (eq. 1), body to world: the columns are the body axes.
-fn rotation(e: [f64; 3]) -> [[f64; 3]; 3] {
-    let (sf, cf) = e[0].sin_cos();
-    let (st, ct) = e[1].sin_cos();
-    let (sp, cp) = e[2].sin_cos();
-    [
-        [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
-        [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
-        [-st, ct * sf, ct * cf],
-    ]
-}
-
-/// Rᵀ v: a world (ENU) vector in the body frame (FLU).
+/// R(Θ)ᵀ v (eq. 1): a world (ENU) vector in the body frame (FLU).
 fn to_body(e: [f64; 3], v: [f64; 3]) -> [f64; 3] {
-    let r = rotation(e);
-    [0, 1, 2].map(|j| r[0][j] * v[0] + r[1][j] * v[1] + r[2][j] * v[2])
+    let r = supertwist_model::kinematics::rotation(&e.into());
+    [0, 1, 2].map(|j| r[(0, j)] * v[0] + r[(1, j)] * v[1] + r[(2, j)] * v[2])
 }
 
 /// Pressure (Pa), temperature (°C) and density (kg/m³) of the ISA troposphere at altitude `h`
@@ -182,8 +174,8 @@ impl Derived {
         } else {
             (row.t, rates_frd, frames::flu_to_frd(self.accel_flu))
         };
-        let Some((t0, dang0, dvel0)) = self.imu_prev else {
-            self.imu_prev = Some((t, [0.0; 3], [0.0; 3]));
+        let Some((t0, prev)) = self.imu_prev else {
+            self.imu_prev = Some((t, None));
             return;
         };
         let dt = t - t0;
@@ -192,23 +184,23 @@ impl Derived {
         }
         let dang = gyro.map(|g| g * dt);
         let dvel = accel.map(|a| a * dt);
-        let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        let cross = [
-            dang[1] * dang0[2] - dang[2] * dang0[1],
-            dang[2] * dang0[0] - dang[0] * dang0[2],
-            dang[0] * dang0[1] - dang[1] * dang0[0],
-        ];
-        let metric = [
-            norm(cross),
-            norm([0, 1, 2].map(|k| dang[k] - dang0[k])),
-            norm([0, 1, 2].map(|k| dvel[k] - dvel0[k])),
-        ];
-        if dang0 != [0.0; 3] || dvel0 != [0.0; 3] {
+        if let Some((dang0, dvel0)) = prev {
+            let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let cross = [
+                dang[1] * dang0[2] - dang[2] * dang0[1],
+                dang[2] * dang0[0] - dang[0] * dang0[2],
+                dang[0] * dang0[1] - dang[1] * dang0[0],
+            ];
+            let metric = [
+                norm(cross),
+                norm([0, 1, 2].map(|k| dang[k] - dang0[k])),
+                norm([0, 1, 2].map(|k| dvel[k] - dvel0[k])),
+            ];
             for (v, m) in self.vibe.iter_mut().zip(metric) {
                 *v = 0.99 * *v + 0.01 * m;
             }
         }
-        self.imu_prev = Some((t, dang, dvel));
+        self.imu_prev = Some((t, Some((dang, dvel))));
     }
 }
 
