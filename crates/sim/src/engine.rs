@@ -183,12 +183,12 @@ pub fn initial_state(scenario: &Scenario) -> State {
 }
 
 /// What a row takes from the controller's side besides its telemetry: the estimate and the
-/// sticks of its latest update, its rotor commands, the sensor samples.
+/// sticks of its latest update, its rotor commands. (The sensor samples are written into the
+/// row by the sensor model itself.)
 struct RowInputs<'r> {
     estimate: &'r Estimate,
     sticks: Option<Sticks>,
     cmd: &'r Command,
-    samples: SensorSamples,
 }
 
 fn fill_row(
@@ -241,7 +241,6 @@ fn fill_row(
         position_valid: e.position_valid,
         altitude_valid: e.altitude_valid,
     };
-    row.sensors = inputs.samples;
     (row.battery_v, row.battery_a, row.battery_soc) = match battery {
         Some(b) => (b.voltage_v(), b.current_a(), b.soc()),
         None => (f64::NAN, f64::NAN, f64::NAN),
@@ -343,10 +342,10 @@ enum Sensors<'a> {
 }
 
 impl Sensors<'_> {
-    fn samples(&self) -> SensorSamples {
+    fn write_samples(&self, out: &mut SensorSamples) {
         match self {
-            Sensors::Truth(s) => s.samples(),
-            Sensors::Model(s) => s.samples(),
+            Sensors::Truth(s) => s.write_samples(out),
+            Sensors::Model(s) => s.write_samples(out),
         }
     }
 
@@ -802,7 +801,6 @@ impl<'a> Simulation<'a> {
             estimate: &self.estimate,
             sticks: self.inputs.as_ref().map(|i| i.sticks),
             cmd: &self.cmd,
-            samples: self.sensors.samples(),
         };
         fill_row(
             &mut self.row,
@@ -813,6 +811,7 @@ impl<'a> Simulation<'a> {
             &inputs,
             self.battery.as_ref(),
         );
+        self.sensors.write_samples(&mut self.row.sensors);
         self.metrics.observe(&self.row);
     }
 

@@ -232,6 +232,15 @@ struct WindState {
     done: bool,
 }
 
+/// The previous row's time (s), mode and U1..U4 (N, N m): what [`MetricsAccumulator::observe`]
+/// compares the next row with.
+#[derive(Clone, Copy, Debug)]
+struct PrevRow {
+    t: f64,
+    mode: FlightMode,
+    u: [f64; 4],
+}
+
 /// Streams rows into [`Metrics`].
 #[derive(Clone, Debug)]
 pub struct MetricsAccumulator {
@@ -239,7 +248,8 @@ pub struct MetricsAccumulator {
     recovery_threshold_m: f64,
     limit_n: f64,
     metrics: Metrics,
-    prev: Option<LogRow>,
+    /// What the metrics keep of the previous row (not the whole row: it is copied every step).
+    prev: Option<PrevRow>,
     /// The open segment: mode, start, error sums.
     seg_mode: FlightMode,
     seg_start: f64,
@@ -534,7 +544,11 @@ impl MetricsAccumulator {
         }
 
         self.chattering.observe(row);
-        self.prev = Some(*row);
+        self.prev = Some(PrevRow {
+            t: row.t,
+            mode: row.mode,
+            u: row.u,
+        });
     }
 
     /// The metrics so far, with `steps_per_s` set.

@@ -98,6 +98,12 @@ pub trait SensorModel {
     fn samples(&self) -> SensorSamples {
         SensorSamples::NONE
     }
+
+    /// Writes [`SensorModel::samples`] into `out` (the log row's, in place: the engine calls it
+    /// at every step).
+    fn write_samples(&self, out: &mut SensorSamples) {
+        *out = self.samples();
+    }
 }
 
 /// Perfect sensors: the estimate is the true state, position and altitude always valid.
@@ -653,10 +659,16 @@ impl SensorSuite {
 
 impl SensorModel for SensorSuite {
     fn samples(&self) -> SensorSamples {
-        if self.perfect || !self.started {
-            return SensorSamples::NONE;
-        }
         let mut out = SensorSamples::NONE;
+        self.write_samples(&mut out);
+        out
+    }
+
+    fn write_samples(&self, out: &mut SensorSamples) {
+        *out = SensorSamples::NONE;
+        if self.perfect || !self.started {
+            return;
+        }
         let g = &self.gps_held;
         if self.gps_fresh || self.gps_n > 0 {
             out.gps_t = g.meas_s;
@@ -705,7 +717,6 @@ impl SensorModel for SensorSuite {
                 };
             }
         }
-        out
     }
 
     fn estimate(&mut self, t_s: f64, truth: &State, out: &mut Estimate) {

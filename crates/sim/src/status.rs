@@ -132,8 +132,11 @@ pub(crate) fn check_state(
             ));
         }
     }
-    let tilt_cos = s.euler.x.cos() * s.euler.y.cos();
-    if tilt_cos < 0.0 {
+    // cos φ cos θ < 0: the body z axis points down. Within ±1.5 rad both cosines are positive
+    // (cos 1.5 = 0.07), so the two cosines are taken only beyond that (the same verdict, without
+    // two library calls in every step).
+    let level_enough = s.euler.x.abs() < 1.5 && s.euler.y.abs() < 1.5;
+    if !level_enough && s.euler.x.cos() * s.euler.y.cos() < 0.0 {
         return crashed(format!(
             "tilt beyond 90° (roll {:.1}°, pitch {:.1}°)",
             s.euler.x.to_degrees(),
