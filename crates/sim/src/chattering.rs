@@ -245,7 +245,12 @@ impl ChatteringAccumulator {
         let len = self.ring.len();
         let evicted = self.ring[self.head];
         self.ring[self.head] = x;
-        self.head = (self.head + 1) % len;
+        // (No `%`: an integer division in every step.)
+        self.head = if self.head + 1 == len {
+            0
+        } else {
+            self.head + 1
+        };
         if self.filled < len {
             self.filled += 1;
             for (sum, v) in self.sum.iter_mut().zip(x) {
@@ -271,7 +276,8 @@ impl ChatteringAccumulator {
         }
 
         // Residual of the centre sample (head is now the oldest; the centre is H after it).
-        let centre = &self.ring[(self.head + self.half) % len];
+        let c = self.head + self.half;
+        let centre = &self.ring[if c >= len { c - len } else { c }];
         let t_centre = row.t - self.half as f64 * self.dt_s;
         if self.n == 0 {
             self.t_first_centre = t_centre;
