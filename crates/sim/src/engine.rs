@@ -292,6 +292,11 @@ pub fn drive<'a, E>(
     let duration = sim.scenario().duration_s();
     let mut rows_logged = 0;
     let (mut switches_sent, mut events_sent) = (0, 0);
+    // The next multiples of `log_every` and `progress_every` at or after the current step (k
+    // moves by one per step): compared, not divided, in every step.
+    let k0 = sim.step_index();
+    let mut next_log = k0.div_ceil(log_every) * log_every;
+    let mut next_progress = k0.div_ceil(progress_every) * progress_every;
     if sim.controller_updated() {
         after_update(sim)?;
     }
@@ -301,7 +306,7 @@ pub fn drive<'a, E>(
         let logged = sim
             .forward_records(sink, &mut switches_sent, &mut events_sent)
             .and_then(|()| {
-                if k.is_multiple_of(log_every) || last {
+                if k == next_log || last {
                     sink.record(sim.row())?;
                     rows_logged += 1;
                 }
@@ -317,7 +322,11 @@ pub fn drive<'a, E>(
         if last {
             break;
         }
-        if k.is_multiple_of(progress_every) {
+        if k == next_log {
+            next_log += log_every;
+        }
+        if k == next_progress {
+            next_progress += progress_every;
             if let Some(p) = options.progress.as_mut() {
                 p(sim.time(), duration);
             }
@@ -769,12 +778,19 @@ impl<'a> Simulation<'a> {
         self.is_finished().then(|| self.status())
     }
 
+    /// Step `k` is a controller update (every `every`-th step; no division when that is every
+    /// step, the usual case).
+    #[inline]
+    fn update_due(&self, k: u64) -> bool {
+        self.every == 1 || k.is_multiple_of(self.every)
+    }
+
     /// The estimate of the current step if a controller update is due (and the run has not
     /// failed), without the controller, then the row of the step, which goes to the metrics.
     fn estimate_and_observe(&mut self) {
         let t = self.time();
         self.updated = false;
-        if self.failed.is_none() && self.k.is_multiple_of(self.every) {
+        if self.failed.is_none() && self.update_due(self.k) {
             self.sensors
                 .estimate(t, self.plant.state(), &mut self.estimate);
         }
@@ -787,7 +803,7 @@ impl<'a> Simulation<'a> {
         let k = self.k;
         let t = self.time();
         self.updated = false;
-        if self.failed.is_none() && k.is_multiple_of(self.every) {
+        if self.failed.is_none() && self.update_due(k) {
             self.update_controller(k, t);
             self.updated = true;
         }
