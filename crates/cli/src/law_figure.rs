@@ -34,6 +34,64 @@ impl LogSink for Window {
     }
 }
 
+/// Rows kept of a capture: 60 s at 1 kHz (1.4 MB), pre-sized.
+const CAPTURE_ROWS: usize = 60_000;
+
+/// The rows (t, U2, roll) of a run's first GPS-fixed segment, kept while the run flies, so that
+/// figure 8 need not fly again the law the run itself flew (the default law, on perfect
+/// sensors: the same flight). Pre-sized; nothing is allocated per row.
+pub struct HoverCapture {
+    rows: Vec<(f64, f64, f64)>,
+    /// The first GPS-fixed segment has ended (or the capture is full).
+    done: bool,
+}
+
+impl Default for HoverCapture {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl HoverCapture {
+    /// An empty capture.
+    pub fn new() -> Self {
+        Self {
+            rows: Vec::with_capacity(CAPTURE_ROWS),
+            done: false,
+        }
+    }
+
+    /// Takes one row of the run (every row, in order).
+    #[inline]
+    pub fn observe(&mut self, row: &LogRow) {
+        if self.done {
+            return;
+        }
+        if row.mode == supertwist_control::FlightMode::GpsFixed {
+            if self.rows.len() == self.rows.capacity() {
+                self.done = true;
+            } else {
+                self.rows.push((row.t, row.u[1], row.euler[0]));
+            }
+        } else if !self.rows.is_empty() {
+            self.done = true;
+        }
+    }
+
+    /// The rows with t in [t0, t1], as the flight's [`Window`] would keep them, if the capture
+    /// covers the whole interval (it starts at or before t0 and goes on past t1).
+    fn window(&self, t0: f64, t1: f64) -> Option<Vec<(f64, f64, f64)>> {
+        let (first, last) = (self.rows.first()?, self.rows.last()?);
+        (first.0 <= t0 && last.0 > t1).then(|| {
+            self.rows
+                .iter()
+                .filter(|r| r.0 >= t0 && r.0 <= t1)
+                .copied()
+                .collect()
+        })
+    }
+}
+
 /// The hover window flown with both laws.
 pub struct HoverLawsFigure {
     scenario: String,
@@ -58,12 +116,26 @@ impl HoverLawsFigure {
     /// Flies `scenario` with both laws over the window that starts [`WINDOW_OFFSET_S`] after
     /// `hover_start_s` (the run's `metrics.chattering.hover.t_start_s`).
     pub fn fly(scenario: &Scenario, hover_start_s: f64) -> Self {
+        Self::fly_reusing(scenario, hover_start_s, None)
+    }
+
+    /// As [`Self::fly`], with the actuator-aware flight's window taken from `aware`, the capture
+    /// of a run of the same scenario with that law on perfect sensors, where it covers the
+    /// window (else flown).
+    pub fn fly_reusing(
+        scenario: &Scenario,
+        hover_start_s: f64,
+        aware: Option<&HoverCapture>,
+    ) -> Self {
         let t0 = hover_start_s + WINDOW_OFFSET_S;
         let t1 = t0 + WINDOW_S;
-        let (paper, aware) = rayon::join(
-            || fly(scenario, AttitudeLaw::Paper, t0, t1),
-            || fly(scenario, AttitudeLaw::ActuatorAware, t0, t1),
-        );
+        let (paper, aware) = match aware.and_then(|c| c.window(t0, t1)) {
+            Some(rows) => (fly(scenario, AttitudeLaw::Paper, t0, t1), rows),
+            None => rayon::join(
+                || fly(scenario, AttitudeLaw::Paper, t0, t1),
+                || fly(scenario, AttitudeLaw::ActuatorAware, t0, t1),
+            ),
+        };
         Self {
             scenario: scenario.name.clone(),
             paper,
@@ -163,5 +235,28 @@ mod tests {
         );
         let svg = chart::render_svg(&f).unwrap();
         assert!(svg.contains("actuator-aware (default)"));
+    }
+
+    #[test]
+    fn the_capture_of_the_run_gives_the_window_the_flight_gives() {
+        // GIVEN the default mission flown once with a capture WHEN figure 8 takes its
+        // actuator-aware window from it THEN the rows are those of flying it again, bit for bit.
+        struct Capture(HoverCapture);
+        impl LogSink for Capture {
+            fn record(&mut self, row: &LogRow) -> std::io::Result<()> {
+                self.0.observe(row);
+                Ok(())
+            }
+        }
+        let s = Scenario::forest_fire();
+        let mut c = Capture(HoverCapture::new());
+        let r = run(&s, &mut c, RunOptions::default());
+        let hover = r.metrics.chattering.hover.expect("a hover").t_start_s;
+        let (t0, t1) = (hover + WINDOW_OFFSET_S, hover + WINDOW_OFFSET_S + WINDOW_S);
+        let reused = c.0.window(t0, t1).expect("the capture covers the window");
+        assert!(reused.len() > 900);
+        assert_eq!(reused, fly(&s, AttitudeLaw::ActuatorAware, t0, t1));
+        // A window the segment does not cover is flown instead.
+        assert!(c.0.window(t0, 1e9).is_none());
     }
 }

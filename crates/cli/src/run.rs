@@ -15,6 +15,7 @@
 //! failure); the caller turns a status other than `completed` into a non-zero exit code.
 
 use crate::figures::{self, FigureInput};
+use crate::law_figure::HoverCapture;
 use crate::link::params;
 use crate::output::OutDir;
 use crate::pipeline;
@@ -27,6 +28,7 @@ use serde_json::{json, Value};
 use std::io::{BufWriter, IsTerminal};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+use supertwist_control::AttitudeLaw;
 use supertwist_sim::{CsvSink, LogRow, LogSink, RunOptions, RunResult, Scenario, FOREST_FIRE_TOML};
 
 /// A scenario with the text it was read from.
@@ -181,10 +183,15 @@ pub fn ulog_config(scenario: &Scenario) -> UlogConfig {
 struct BothSinks<'a> {
     csv: &'a mut dyn LogSink,
     ulog: &'a mut dyn LogSink,
+    /// Figure 8's capture of the hover, when the run flies what figure 8's second flight would.
+    hover: Option<&'a mut HoverCapture>,
 }
 
 impl LogSink for BothSinks<'_> {
     fn record(&mut self, row: &LogRow) -> std::io::Result<()> {
+        if let Some(h) = self.hover.as_mut() {
+            h.observe(row);
+        }
         self.csv.record(row)?;
         self.ulog.record(row)
     }
@@ -231,7 +238,10 @@ pub fn default_out_dir(scenario: &Scenario) -> PathBuf {
 /// Runs the scenario and writes every output. Returns an error only for I/O and drawing
 /// failures; a flight that did not complete is an `Ok` outcome with that status.
 pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
-    run_flown_by(loaded, args, |scenario, sink, options| {
+    // With the default attitude law on perfect sensors this flight is figure 8's second one.
+    let s = &loaded.scenario;
+    let reuse = s.controller.attitude_law == AttitudeLaw::ActuatorAware && !s.estimate_differs();
+    run_flown(loaded, args, reuse, |scenario, sink, options| {
         // The scenario's [sensors] (perfect by default), seeded from [sim] seed.
         let result = supertwist_sim::run_with_sensors(
             scenario,
@@ -259,6 +269,17 @@ pub type Flown = (RunResult, Vec<(String, Value)>);
 pub fn run_flown_by(
     loaded: &LoadedScenario,
     args: &RunArgs,
+    fly: impl FnOnce(&Scenario, &mut dyn LogSink, RunOptions) -> Result<Flown>,
+) -> Result<RunOutcome> {
+    run_flown(loaded, args, false, fly)
+}
+
+/// [`run_flown_by`]; with `reuse_hover`, the flight is the host's own with the actuator-aware
+/// law on perfect sensors, and figure 8 takes that law's window from it instead of flying it.
+fn run_flown(
+    loaded: &LoadedScenario,
+    args: &RunArgs,
+    reuse_hover: bool,
     fly: impl FnOnce(&Scenario, &mut dyn LogSink, RunOptions) -> Result<Flown>,
 ) -> Result<RunOutcome> {
     let start = Instant::now();
@@ -313,10 +334,12 @@ pub fn run_flown_by(
         );
         let mut progress = Progress::new(args.progress, &scenario.name);
         let mut on_progress = |t: f64, d: f64| progress.update(t, d);
+        let mut hover_capture = reuse_hover.then(HoverCapture::new);
         let flown = {
             let mut both = BothSinks {
                 csv: &mut tee,
                 ulog: &mut ulog,
+                hover: hover_capture.as_mut(),
             };
             fly(
                 scenario,
@@ -364,7 +387,11 @@ pub fn run_flown_by(
                 let Some(t) = hover_start else {
                     return Ok(Vec::new());
                 };
-                let fig = crate::law_figure::HoverLawsFigure::fly(scenario, t);
+                let fig = crate::law_figure::HoverLawsFigure::fly_reusing(
+                    scenario,
+                    t,
+                    hover_capture.as_ref(),
+                );
                 let svg = crate::chart::write_svg_and_png(&fig, &out)?;
                 Ok(vec![(
                     "fig8_hover_laws",
