@@ -805,11 +805,19 @@ fn clear_offset(
         (-w / 2, -32),
         (-w / 2, 14),
     ];
-    // Distance in pixels from a point to a box.
+    // Distance in pixels from a point to a box. The clearance is capped at CAP px, and the
+    // distance is at least each of |dx|, |dy|: a point that far off in either direction cannot
+    // lower the capped clearance, so its hypot is not taken (the same result, a fraction of
+    // the work over a track of thousands of points).
+    const CAP: f64 = 40.0;
     let dist = |b: &[(f64, f64); 2], q: (f64, f64)| {
         let dx = ((b[0].0 - q.0).max(q.0 - b[1].0)).max(0.0) / px.0;
         let dy = ((b[0].1 - q.1).max(q.1 - b[1].1)).max(0.0) / px.1;
-        dx.hypot(dy)
+        if dx >= CAP || dy >= CAP {
+            CAP
+        } else {
+            dx.hypot(dy)
+        }
     };
     let overlap = |a: &[(f64, f64); 2], b: &[(f64, f64); 2]| {
         a[0].0 < b[1].0 && b[0].0 < a[1].0 && a[0].1 < b[1].1 && b[0].1 < a[1].1
@@ -821,7 +829,7 @@ fn clear_offset(
             .map(|&q| dist(&b, q))
             .fold(f64::INFINITY, f64::min);
         let clash = placed.iter().filter(|o| overlap(&b, o)).count() as f64;
-        clearance.min(40.0) - 100.0 * clash
+        clearance.min(CAP) - 100.0 * clash
     };
     candidates
         .into_iter()
