@@ -156,13 +156,10 @@ impl AttitudeLaw {
 /// The state of the motor lead: the filter F's output y and its first two derivatives per rotor
 /// (rad/s, rad/s², rad/s³), and the step's coefficients, computed once per (dt, ω_n, ζ).
 ///
-/// The state is stored by derivative, then rotor (`x[k][rotor]`), so that one step is the same
-/// few operations on four lanes, which the compiler turns into vector instructions.
-///
 /// Two leads are equal when their states are: the coefficient cache is not compared.
 #[derive(Clone, Copy, Debug)]
 pub struct MotorLead {
-    x: [[Real; 4]; 3],
+    x: [[Real; 3]; 4],
     valid: bool,
     coef: LeadCoefficients,
 }
@@ -238,14 +235,14 @@ impl Default for MotorLead {
 impl MotorLead {
     /// A lead at rest: its first step starts it at the given command (output = command).
     pub const NEW: MotorLead = MotorLead {
-        x: [[0.0; 4]; 3],
+        x: [[0.0; 3]; 4],
         valid: false,
         coef: LeadCoefficients::UNSET,
     };
 
     /// Forgets the state: the next step starts at its command.
     pub fn reset(&mut self) {
-        self.x = [[0.0; 4]; 3];
+        self.x = [[0.0; 3]; 4];
         self.valid = false;
     }
 
@@ -278,7 +275,7 @@ impl MotorLead {
         let zeta = p.motor_damping;
         let usable = finite && wn.is_finite() && wn > 0.0 && zeta.is_finite();
         if !usable || !self.valid {
-            self.x = [desired, [0.0; 4], [0.0; 4]];
+            self.x = core::array::from_fn(|i| [desired[i], 0.0, 0.0]);
             self.valid = usable;
             return desired;
         }
@@ -287,28 +284,23 @@ impl MotorLead {
             if c.key[0] != dt || c.key[1] != wn || c.key[2] != zeta {
                 *c = LeadCoefficients::new(dt, wn, zeta);
             }
-            let (q, r) = (&c.q, &c.r);
-            let [y, y1, y2] = self.x;
-            let mut next = [[0.0; 4]; 3];
-            for (k, out) in next.iter_mut().enumerate() {
-                let (a, b, c, d) = (q[k][0], q[k][1], q[k][2], r[k]);
-                for i in 0..4 {
-                    out[i] = a * y[i] + b * y1[i] + c * y2[i] + d * desired[i];
-                }
+            let (q, r) = (c.q, c.r);
+            for (x, &u) in self.x.iter_mut().zip(&desired) {
+                let x0 = *x;
+                *x = core::array::from_fn(|k| {
+                    q[k][0] * x0[0] + q[k][1] * x0[1] + q[k][2] * x0[2] + r[k] * u
+                });
             }
-            self.x = next;
         } else if self.coef.key[1] != wn || self.coef.key[2] != zeta {
             // No step, but the output needs the coefficients of this motor: any valid dt.
             self.coef = LeadCoefficients::new(1e-3, wn, zeta);
         }
         let o = self.coef.o;
         // L ω_d from the state at the end of the step.
-        let [y, y1, y2] = &self.x;
-        let mut led = [0.0; 4];
-        for i in 0..4 {
-            led[i] = o[0] * y[i] + o[1] * y1[i] + o[2] * y2[i];
-        }
-        led
+        core::array::from_fn(|i| {
+            let x = &self.x[i];
+            o[0] * x[0] + o[1] * x[1] + o[2] * x[2]
+        })
     }
 }
 
