@@ -8,8 +8,9 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use supertwist_control::AttitudeLaw;
-use supertwist_sim::{run, LogRow, LogSink, RunOptions, Scenario};
+use supertwist_sim::{run, LogRow, LogSink, RunOptions, Scenario, Simulation};
 
 use crate::chart::{self, DrawResult, Figure};
 
@@ -92,6 +93,30 @@ impl HoverCapture {
     }
 }
 
+/// Flies `scenario` with `law` on perfect sensors until its first GPS-fixed segment has ended
+/// (or the flight has, or `cancel` is set), keeping that segment: what figure 8 needs of the
+/// flight, flown beside the run (`supertwist run` starts it with the run, before the run's
+/// hover is known).
+pub fn capture(scenario: &Scenario, law: AttitudeLaw, cancel: &AtomicBool) -> HoverCapture {
+    let mut s = scenario.clone();
+    s.controller.attitude_law = law;
+    let mut c = HoverCapture::new();
+    let Ok(mut sim) = Simulation::new(&s) else {
+        return c;
+    };
+    loop {
+        c.observe(sim.row());
+        if c.done || sim.is_finished() {
+            break;
+        }
+        if sim.step_index().is_multiple_of(1024) && cancel.load(Ordering::Relaxed) {
+            break;
+        }
+        sim.step();
+    }
+    c
+}
+
 /// The hover window flown with both laws.
 pub struct HoverLawsFigure {
     scenario: String,
@@ -116,26 +141,26 @@ impl HoverLawsFigure {
     /// Flies `scenario` with both laws over the window that starts [`WINDOW_OFFSET_S`] after
     /// `hover_start_s` (the run's `metrics.chattering.hover.t_start_s`).
     pub fn fly(scenario: &Scenario, hover_start_s: f64) -> Self {
-        Self::fly_reusing(scenario, hover_start_s, None)
+        Self::fly_reusing(scenario, hover_start_s, None, None)
     }
 
-    /// As [`Self::fly`], with the actuator-aware flight's window taken from `aware`, the capture
-    /// of a run of the same scenario with that law on perfect sensors, where it covers the
-    /// window (else flown).
+    /// As [`Self::fly`], with each law's window taken from its capture (a flight of the same
+    /// scenario with that law on perfect sensors: the paper's from [`capture`], the
+    /// actuator-aware one from the run itself) where the capture covers the window; the others
+    /// are flown.
     pub fn fly_reusing(
         scenario: &Scenario,
         hover_start_s: f64,
+        paper: Option<&HoverCapture>,
         aware: Option<&HoverCapture>,
     ) -> Self {
         let t0 = hover_start_s + WINDOW_OFFSET_S;
         let t1 = t0 + WINDOW_S;
-        let (paper, aware) = match aware.and_then(|c| c.window(t0, t1)) {
-            Some(rows) => (fly(scenario, AttitudeLaw::Paper, t0, t1), rows),
-            None => rayon::join(
-                || fly(scenario, AttitudeLaw::Paper, t0, t1),
-                || fly(scenario, AttitudeLaw::ActuatorAware, t0, t1),
-            ),
-        };
+        let window = |c: Option<&HoverCapture>| c.and_then(|c| c.window(t0, t1));
+        let (paper, aware) = rayon::join(
+            || window(paper).unwrap_or_else(|| fly(scenario, AttitudeLaw::Paper, t0, t1)),
+            || window(aware).unwrap_or_else(|| fly(scenario, AttitudeLaw::ActuatorAware, t0, t1)),
+        );
         Self {
             scenario: scenario.name.clone(),
             paper,
@@ -256,6 +281,14 @@ mod tests {
         let reused = c.0.window(t0, t1).expect("the capture covers the window");
         assert!(reused.len() > 900);
         assert_eq!(reused, fly(&s, AttitudeLaw::ActuatorAware, t0, t1));
+        // The paper's law flown beside the run gives its window too, bit for bit.
+        let paper = capture(&s, AttitudeLaw::Paper, &AtomicBool::new(false));
+        let from_capture = paper.window(t0, t1).expect("the paper's capture covers it");
+        assert_eq!(from_capture, fly(&s, AttitudeLaw::Paper, t0, t1));
+        // A cancelled capture keeps what it had (nothing here: the hover comes later).
+        assert!(capture(&s, AttitudeLaw::Paper, &AtomicBool::new(true))
+            .window(t0, t1)
+            .is_none());
         // A window the segment does not cover is flown instead.
         assert!(c.0.window(t0, 1e9).is_none());
     }

@@ -27,8 +27,10 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Value};
 use std::io::{BufWriter, IsTerminal};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use supertwist_control::AttitudeLaw;
+use supertwist_sim::schedule::ModeName;
 use supertwist_sim::{CsvSink, LogRow, LogSink, RunOptions, RunResult, Scenario, FOREST_FIRE_TOML};
 
 /// A scenario with the text it was read from.
@@ -313,7 +315,28 @@ fn run_flown(
         ],
     ));
 
+    // Figure 8's paper-law flight, flown beside the run (it needs nothing of it but the hover's
+    // start, known at the end); cancelled if the run has no hover.
+    let cancel_capture = AtomicBool::new(false);
     std::thread::scope(|scope| {
+        // Only when the scenario asks for GPS fixed (a hover reached otherwise, by a failsafe,
+        // is flown for the figure afterwards).
+        let gps_fixed = |m: &ModeName| *m == ModeName::GpsFixed;
+        let asks_hover = gps_fixed(&scenario.sim.initial_mode)
+            || scenario.modes.iter().any(|r| gps_fixed(&r.mode));
+        let paper_capture = if reuse_hover && asks_hover {
+            let cancel = &cancel_capture;
+            Some(
+                std::thread::Builder::new()
+                    .name("fig8 paper law".into())
+                    .spawn_scoped(scope, move || {
+                        crate::law_figure::capture(scenario, AttitudeLaw::Paper, cancel)
+                    })
+                    .context("cannot start figure 8's flight")?,
+            )
+        } else {
+            None
+        };
         let (mut csv, csv_writer) = pipeline::spawn(scope, "log.csv", csv, move |csv| {
             let file = csv.finish()?;
             file.sync_all()?;
@@ -376,6 +399,11 @@ fn run_flown(
             .hover
             .as_ref()
             .map(|h| h.t_start_s);
+        if hover_start.is_none() {
+            cancel_capture.store(true, Ordering::Relaxed);
+        }
+        // A capture thread that panicked is as no capture: figure 8 flies that law itself.
+        let paper_capture = paper_capture.and_then(|h| h.join().ok());
         let ((figs, toml), fig8) = rayon::join(
             || {
                 rayon::join(
@@ -390,6 +418,7 @@ fn run_flown(
                 let fig = crate::law_figure::HoverLawsFigure::fly_reusing(
                     scenario,
                     t,
+                    paper_capture.as_ref(),
                     hover_capture.as_ref(),
                 );
                 let svg = crate::chart::write_svg_and_png(&fig, &out)?;
