@@ -60,19 +60,25 @@ impl Law {
         control: ControlLaw::Sta,
         attitude: Some(AttitudeLaw::Paper),
     };
+    /// The paper's STA with the predictive attitude law (the lead and the σ predictor).
+    pub const STA_PREDICTIVE: Law = Law {
+        control: ControlLaw::Sta,
+        attitude: Some(AttitudeLaw::Predictive),
+    };
     /// The PX4-style cascaded PID.
     pub const PID: Law = Law {
         control: ControlLaw::Pid,
         attitude: None,
     };
     /// Every law, in the order of `--laws`' help.
-    pub const ALL: [Law; 3] = [Law::STA, Law::STA_PAPER, Law::PID];
+    pub const ALL: [Law; 4] = [Law::STA, Law::STA_PAPER, Law::STA_PREDICTIVE, Law::PID];
 
-    /// The `--laws` spelling: `sta`, `sta_paper` or `pid`.
+    /// The `--laws` spelling: `sta`, `sta_paper`, `sta_predictive` or `pid`.
     pub fn name(self) -> &'static str {
         match (self.control, self.attitude) {
             (ControlLaw::Pid, _) => "pid",
             (_, Some(AttitudeLaw::Paper)) => "sta_paper",
+            (_, Some(AttitudeLaw::Predictive)) => "sta_predictive",
             _ => "sta",
         }
     }
@@ -785,7 +791,7 @@ mod tests {
         );
         let e = parse_laws("sta,lqr").unwrap_err();
         assert!(
-            e.contains("`lqr`") && e.contains("sta, sta_paper, pid"),
+            e.contains("`lqr`") && e.contains("sta, sta_paper, sta_predictive, pid"),
             "{e}"
         );
         assert!(parse_laws("pid,pid").unwrap_err().contains("twice"));

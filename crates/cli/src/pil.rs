@@ -483,6 +483,7 @@ pub fn config_floats(cfg: &ControllerConfig) -> [f32; CONFIG_FLOATS] {
     v[ci::ATTITUDE_LAW] = match cfg.attitude_law {
         supertwist_control::AttitudeLaw::Paper => 0.0,
         supertwist_control::AttitudeLaw::ActuatorAware => 1.0,
+        supertwist_control::AttitudeLaw::Predictive => 2.0,
     };
     v[ci::MOTOR] = n.motor_natural_freq as f32;
     v[ci::MOTOR + 1] = n.motor_damping as f32;

@@ -102,6 +102,20 @@ fn autonomous_paper_attitude_law(bencher: Bencher) {
     );
 }
 
+/// The autonomous update with the predictive attitude law (`AttitudeLaw::Predictive`: the lead
+/// and the σ predictor).
+#[divan::bench(sample_count = 200, sample_size = 1000)]
+fn autonomous_predictive_attitude_law(bencher: Bencher) {
+    run_config(
+        bencher,
+        FlightMode::Autonomous,
+        ControllerConfig {
+            attitude_law: supertwist_control::AttitudeLaw::Predictive,
+            ..ControllerConfig::default()
+        },
+    );
+}
+
 #[divan::bench(sample_count = 200, sample_size = 1000)]
 fn gps_fixed(bencher: Bencher) {
     run(bencher, FlightMode::GpsFixed);

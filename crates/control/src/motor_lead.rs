@@ -86,6 +86,59 @@
 //! torque and rotor ones at 50 rad/s (≤ 0.005 N m, ≤ 1 rad/s) nor the torque at 25 (≤ 0.01
 //! N m): the second-order lead met those and was not robust to sensor noise.
 //!
+//! # The predictor ([`AttitudeLaw::Predictive`])
+//! What the lead leaves was measured on the 50/50 hover (log.csv at every step, HF part as
+//! above): U2 0.0083 N m at 18.8 Hz with a third harmonic at 57 Hz (a relay's square wave), of
+//! which the STA's λ|σ|^½ sign σ + v carries 0.0075 and the known part (k ż and the gyroscopic
+//! feed-forward on the last rotor commands) 0.0009; the roll reference's HF part is 3·10⁻⁵ rad
+//! (the position loop does not drive it). The lead's commands swing by 11 rad/s RMS while the
+//! rotors swing by 1.6. So it is the STA's limit cycle through the residual actuator F =
+//! ω_f³/(s + ω_f)³ and the sampling: the harmonic balance of a relay on F/s puts it where F's
+//! phase is −90° less the sample-and-hold's, 3 atan(ω/250) ≈ 80° at 120 rad/s = 19 Hz. Not the
+//! discretisation (that is at 500 Hz, below), not the gyroscopic feed-forward, not the
+//! references.
+//!
+//! The lag of F cannot be led away further without passing noise to the rotors (# Why third
+//! order), but it is known: behind the lead, a motor that matches the nominal runs at F ω_d, the
+//! lead's own filter output y ([`MotorLead::modelled_speeds`]). The predictive law feeds the STA
+//! σ* = σ − p with p = ∫ (V_achieved − V_delivered) dt, V_achieved the virtual controls of the
+//! mixer's achieved U2..U4 and V_delivered those of eq. (5) applied to y (trapezoid over the
+//! step) ([`TorquePredictor`]). As σ̇ = f̄ − V_delivered (eq. 15 with the actuator), σ̇* = f̄ −
+//! V_achieved: the STA sees the plant without actuator lag (a Smith predictor, built on the
+//! integrator σ̇ = f̄ − V), so the harmonic balance that made the cycle has no solution.
+//! p = (1 − F)/s · V_achieved is bounded (its DC gain is 3/ω_f: with the STA holding σ* at 0, σ
+//! settles at 0.012 s · V, a roll-rate error of 0.01 rad/s per rad/s² of steady V). The STA, its
+//! gains and surfaces are those of eq. (17); the anti-windup and the bumpless preload act on σ*
+//! (the preload's old-reference output too). It costs 4 averages, eq. (5) once and 3 integrals
+//! per step; no filter of its own.
+//!
+//! Tried first: the same predictor with its own F filter on the commanded V (12 states) and a
+//! washout ε on p: ε = 0, 1, 3 rad/s gave the same hover; ε = 10 and 30 rad/s let the 25/50 case
+//! cycle again (0.039°, 0.27°) and failed more campaign runs (25 rad/s campaign: 20 and 25 of
+//! 200). The predictor alone, without the lead and with the motor model M(s) in place of F, was
+//! worse on every campaign (50: 4 failures, 69 % success; 25: 26 failures) and at 25/50 (0.20°).
+//!
+//! Measured (hover HF RMS, largest of roll/pitch, of U2/U3, of the rotors; campaign: `supertwist
+//! compare scenarios/forest_fire_campaign.toml --laws sta,sta_predictive --runs 200`, and the same
+//! with `[vehicle]` and `[controller.nominal]` `motor_natural_freq = 25.0` appended; a failure is
+//! a crash or flyaway, success as in compare_runs.csv):
+//!
+//! | law | 50/50 roll (°), U2/U3 (N m), rotor (rad/s) | 25/25 roll, U2/U3 | 25/50 roll, U2/U3 | campaign 50: failed, success | campaign 25: failed, success |
+//! |---|---|---|---|---|---|
+//! | actuator_aware (default) | 0.0055, 0.0083, 1.68 | 0.048, 0.020 | 0.028, 0.014 | 0, 72.5 % | 16, 65 % |
+//! | predictive | 0.0025, 0.0005, 0.003 | 0.0029, 0.0005 | 0.0036, 0.0005 | 2, 80 % | 8, 76.5 % |
+//!
+//! The predictive law meets every hover target of issue 10 (the 50/50 and 25/25 torques and
+//! rotors that no lead met), the tracking RMSE at 25/25 is 0.005 m, and it fails fewer runs of
+//! the 25 rad/s campaign. It is not the default because the 50 rad/s campaign, with none
+//! failed for the default, has 2: runs 104 and 110, touchdowns at 1.04 and 1.02 m/s against
+//! the 1.00 m/s limit, in the final landing with 0.3–0.7 m/s of horizontal speed left from the
+//! approach; the default touches down in run 110 at 0.96 m/s. They are the edge of a landing
+//! that already fails the campaign's success in a quarter of the runs, not a loss of control,
+//! but a regression against that criterion all the same. The campaign counts also move by ±2
+//! under rounding-level changes of the law (the same predictor written with one division in
+//! place of two: 25 rad/s campaign 6 then 8 failures).
+//!
 //! # Limits
 //! A motor much *faster* than the nominal is over-led. Set the nominal to the motors' measured
 //! response, or fly [`AttitudeLaw::Paper`] on a vehicle whose motors are not characterised.
@@ -103,7 +156,8 @@
 //!
 //! # The default
 //! [`AttitudeLaw::ActuatorAware`] is the default: it is what makes the paper's claim of
-//! chattering-free control hold with these motors. `attitude_law = "paper"` flies eq. (17) as
+//! chattering-free control hold with these motors. `attitude_law = "predictive"` flies the
+//! predictor on top of it (# The predictor), which meets issue 10's hover targets. `attitude_law = "paper"` flies eq. (17) as
 //! printed, limit cycle included (`supertwist chatter-predict` predicts it).
 
 use crate::{math::valid_dt, params::NominalParams, Real};
@@ -138,17 +192,21 @@ pub enum AttitudeLaw {
     /// model ([`MotorLead`], module docs). The default.
     #[default]
     ActuatorAware,
+    /// [`AttitudeLaw::ActuatorAware`]'s lead, and the attitude STA fed the σ of an actuator
+    /// without the lead's residual lag ([`TorquePredictor`], module docs, # The predictor).
+    Predictive,
 }
 
 impl AttitudeLaw {
     /// The default law (the [`Default`]): [`AttitudeLaw::ActuatorAware`].
     pub const DEFAULT: AttitudeLaw = AttitudeLaw::ActuatorAware;
 
-    /// The scenario spelling: `paper` or `actuator_aware`.
+    /// The scenario spelling: `paper`, `actuator_aware` or `predictive`.
     pub const fn name(self) -> &'static str {
         match self {
             AttitudeLaw::Paper => "paper",
             AttitudeLaw::ActuatorAware => "actuator_aware",
+            AttitudeLaw::Predictive => "predictive",
         }
     }
 }
@@ -240,6 +298,18 @@ impl MotorLead {
         coef: LeadCoefficients::UNSET,
     };
 
+    /// The filter's outputs y = F ω_d (rad/s): the rotor speeds that a motor matching the
+    /// nominal model reaches behind the lead (before the lead's limits); `None` before the first
+    /// step and after a restart.
+    #[inline]
+    pub fn modelled_speeds(&self) -> Option<[Real; 4]> {
+        if self.valid {
+            Some(core::array::from_fn(|i| self.x[i][0]))
+        } else {
+            None
+        }
+    }
+
     /// Forgets the state: the next step starts at its command.
     pub fn reset(&mut self) {
         self.x = [[0.0; 3]; 4];
@@ -301,6 +371,48 @@ impl MotorLead {
             let x = &self.x[i];
             o[0] * x[0] + o[1] * x[1] + o[2] * x[2]
         })
+    }
+}
+
+/// The predictor of [`AttitudeLaw::Predictive`] (module docs, # The predictor): per attitude
+/// channel, p = ∫ (V_achieved − V_delivered) dt (rad/s), the integral of the virtual control the
+/// mixer achieved (rad/s²) less the one that the nominal model's rotor speeds behind the lead,
+/// [`MotorLead::modelled_speeds`], deliver. The STA is fed σ − p: the σ it would have with an
+/// actuator without lag. p stays bounded: V_achieved − V_delivered is the input of the filter
+/// (1 − F), and (1 − F)/s is proper and stable (its DC gain is 3/ω_f).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TorquePredictor {
+    p: [Real; 3],
+}
+
+impl TorquePredictor {
+    /// At rest: no correction.
+    pub const NEW: TorquePredictor = TorquePredictor { p: [0.0; 3] };
+
+    /// Forgets the state: no correction.
+    pub fn reset(&mut self) {
+        self.p = [0.0; 3];
+    }
+
+    /// The corrections p (rad/s) to subtract from the roll, pitch and yaw σ.
+    #[inline]
+    pub fn correction(&self) -> [Real; 3] {
+        self.p
+    }
+
+    /// Advances p by `dt` · `undelivered`: the virtual controls of roll, pitch, yaw (rad/s²)
+    /// that the mixer achieved less those the modelled rotor speeds deliver, averaged over the
+    /// step. A `dt` that is not positive and finite advances nothing; a non-finite value
+    /// restarts its channel at 0.
+    #[inline]
+    pub fn integrate(&mut self, undelivered: [Real; 3], dt: Real) {
+        if !valid_dt(dt) {
+            return;
+        }
+        for (p, d) in self.p.iter_mut().zip(&undelivered) {
+            let step = dt * d;
+            *p = if step.is_finite() { *p + step } else { 0.0 };
+        }
     }
 }
 
@@ -384,5 +496,39 @@ mod tests {
         assert!(out.iter().all(|w| w.is_nan()));
         assert_eq!(lead.step(&p, [400.0; 4], 0.001), [400.0; 4]);
         assert_eq!(lead.step(&p, [400.0; 4], Real::NAN), [400.0; 4]);
+    }
+
+    #[test]
+    fn the_predictor_integrates_what_is_not_delivered_and_stays_bounded_behind_the_lead() {
+        // GIVEN a rotor-speed step through the lead WHEN the predictor integrates the command
+        // less the modelled speed THEN it ends at the lag's area, 3/ω_f per unit of step (the DC
+        // gain of (1 − F)/s), and a bad step restarts it.
+        let p = NominalParams::default();
+        let dt = 0.001;
+        let mut lead = MotorLead::NEW;
+        let mut pred = TorquePredictor::NEW;
+        lead.step(&p, [500.0; 4], dt);
+        for _ in 0..2000 {
+            let y0 = lead.modelled_speeds().expect("started")[0];
+            lead.step(&p, [501.0; 4], dt);
+            let y1 = lead.modelled_speeds().expect("started")[0];
+            let d = 501.0 - 0.5 * (y0 + y1);
+            pred.integrate([d, -d, 0.0], dt);
+        }
+        let area = 3.0 / (LEAD_BANDWIDTH_RATIO * p.motor_natural_freq);
+        let c = pred.correction();
+        assert!(
+            (c[0] - area).abs() < 1e-3 * area,
+            "p = {} against {area}",
+            c[0]
+        );
+        assert!((c[1] + area).abs() < 1e-3 * area);
+        assert_eq!(c[2], 0.0);
+        pred.integrate([Real::NAN, 1.0, 1.0], Real::NAN);
+        assert_eq!(pred.correction(), c, "no step for a bad dt");
+        pred.integrate([Real::NAN, 0.0, 0.0], dt);
+        assert_eq!(pred.correction()[0], 0.0);
+        pred.reset();
+        assert_eq!(pred, TorquePredictor::NEW);
     }
 }

@@ -11,8 +11,11 @@
 //!    roll and pitch references are taken as given (clamped to the tilt limit).
 //! 3. **Attitude** (always): the sign STA eq. (9)–(17) ([`laws::attitude`]) gives U2, U3, U4.
 //! 4. **Mixer** ([`crate::mixer`]): rotor speeds, achieved U, per-channel saturation.
-//! 5. **Motor lead** ([`crate::motor_lead`]), with [`AttitudeLaw::ActuatorAware`] only: the
-//!    rotor-speed commands go through the inversion of the nominal motor model.
+//! 5. **Motor lead** ([`crate::motor_lead`]), with [`AttitudeLaw::ActuatorAware`] and
+//!    [`AttitudeLaw::Predictive`]: the rotor-speed commands go through the inversion of the
+//!    nominal motor model. With [`AttitudeLaw::Predictive`] the σ predictor then integrates the
+//!    torque the modelled rotor speeds have not delivered ([`crate::motor_lead::TorquePredictor`]);
+//!    step 3 of the next update feeds the attitude STA σ − p (also what `sigma` reports).
 //! 6. **STA integrals** advance one explicit-Euler step, conditioned on this step's saturation:
 //!    U1 → z (or the law's own thrust bound), U2/U3/U4 → φ/θ/ψ, the tilt limit and the thrust
 //!    floor → x/y. So there is no one-step delay between saturation and anti-windup.
@@ -61,7 +64,7 @@ use crate::{
     laws::{self, altitude, attitude, position, thrust},
     math::{valid_dt, Trig},
     mixer::Mixer,
-    motor_lead::{AttitudeLaw, MotorLead},
+    motor_lead::{AttitudeLaw, MotorLead, TorquePredictor},
     params::{ControlLaw, ControllerConfig, Gains},
     pid::PidStack,
     setpoint::{HorizontalSetpoint, Setpoint, VerticalSetpoint},
@@ -111,7 +114,8 @@ pub struct StackOutput {
     pub u_mixed: [Real; 4],
     /// The mixer saturated a channel this step.
     pub saturated: bool,
-    /// σ_i of [x, y, z, φ, θ, ψ] (m/s, rad/s); 0 for channels not active this step.
+    /// σ_i of [x, y, z, φ, θ, ψ] (m/s, rad/s); 0 for channels not active this step. With
+    /// [`AttitudeLaw::Predictive`], φ, θ, ψ hold the predicted σ − p that their STA is fed.
     pub sigma: [Real; 6],
     /// STA integral states v_i after this step's update (m/s² for x, y, z; rad/s² for φ, θ, ψ).
     pub sta_integral: [Real; 6],
@@ -224,6 +228,7 @@ pub struct ControlStack {
     last: StackOutput,
     last_saturation: [Saturation; 6],
     lead: MotorLead,
+    pred: TorquePredictor,
     pid: PidStack,
     /// The attitude references of the last STA update (None after a reset or a PID update):
     /// what the old setpoint asks of the attitude law, for the bumpless preload.
@@ -262,6 +267,7 @@ impl ControlStack {
             last: StackOutput::ZERO,
             last_saturation: [Saturation::None; 6],
             lead: MotorLead::NEW,
+            pred: TorquePredictor::NEW,
             pid: PidStack::default(),
             last_att_refs: None,
             transfer: [0.0; 3],
@@ -287,6 +293,7 @@ impl ControlStack {
         last: StackOutput::ZERO,
         last_saturation: [Saturation::None; 6],
         lead: MotorLead::NEW,
+        pred: TorquePredictor::NEW,
         pid: PidStack::UNCONFIGURED,
         last_att_refs: None,
         transfer: [0.0; 3],
@@ -303,6 +310,7 @@ impl ControlStack {
         self.last = StackOutput::ZERO;
         self.last_saturation = [Saturation::None; 6];
         self.lead.reset();
+        self.pred.reset();
         self.pid.reset();
         self.last_att_refs = None;
         self.transfer = [0.0; 3];
@@ -367,9 +375,30 @@ impl ControlStack {
         let rotor_speed_cmd = match cfg.attitude_law {
             AttitudeLaw::Paper => {
                 self.lead.reset();
+                self.pred.reset();
                 mix.rotor_speed
             }
-            AttitudeLaw::ActuatorAware => self.lead.step(&cfg.vehicle, mix.rotor_speed, dt),
+            AttitudeLaw::ActuatorAware => {
+                self.pred.reset();
+                self.lead.step(&cfg.vehicle, mix.rotor_speed, dt)
+            }
+            AttitudeLaw::Predictive => {
+                let before = self.lead.modelled_speeds();
+                let cmd = self.lead.step(&cfg.vehicle, mix.rotor_speed, dt);
+                match (before, self.lead.modelled_speeds()) {
+                    (Some(y0), Some(y1)) => {
+                        // The torques of the modelled rotor speeds over the step (trapezoid),
+                        // against the ones the mixer achieved.
+                        let y: [Real; 4] = core::array::from_fn(|i| 0.5 * (y0[i] + y1[i]));
+                        let u = self.mixer.forward(&y);
+                        let du = [mix.u[1] - u[1], mix.u[2] - u[2], mix.u[3] - u[3]];
+                        let dv = attitude::virtual_controls(&cfg.vehicle, du);
+                        self.pred.integrate(dv, dt);
+                    }
+                    _ => self.pred.reset(),
+                }
+                cmd
+            }
         };
 
         let sat = [
@@ -505,7 +534,13 @@ impl ControlStack {
         let old_now = self.last_att_refs.map(|refs| {
             let omega_r = attitude::residual_rotor_speed(&self.last.rotor_speed_cmd);
             let k_att = [g.k[ROLL], g.k[PITCH], g.k[YAW]];
-            let old = attitude::surfaces(p, k_att, est, &refs, omega_r);
+            let mut old = attitude::surfaces(p, k_att, est, &refs, omega_r);
+            if cfg.attitude_law == AttitudeLaw::Predictive {
+                let c = self.pred.correction();
+                for j in 0..3 {
+                    old[j].sigma -= c[j];
+                }
+            }
             let out = |j: usize, i: usize| self.sta[i].output(old[j].sigma) + old[j].known;
             [out(0, ROLL), out(1, PITCH), out(2, YAW)]
         });
@@ -602,7 +637,13 @@ impl ControlStack {
         };
         let omega_r = attitude::residual_rotor_speed(&self.last.rotor_speed_cmd);
         let k_att = [g.k[ROLL], g.k[PITCH], g.k[YAW]];
-        let s = attitude::surfaces(p, k_att, est, &refs, omega_r);
+        let mut s = attitude::surfaces(p, k_att, est, &refs, omega_r);
+        if cfg.attitude_law == AttitudeLaw::Predictive {
+            let c = self.pred.correction();
+            for j in 0..3 {
+                s[j].sigma -= c[j];
+            }
+        }
         let mut v = [0.0; 3];
         for (j, i) in [ROLL, PITCH, YAW].into_iter().enumerate() {
             e.sigma[i] = s[j].sigma;

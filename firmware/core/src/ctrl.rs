@@ -89,6 +89,8 @@ pub fn controller_config(v: &[f32; supertwist_pil_proto::CONFIG_FLOATS]) -> Cont
     l.rtl_return_alt_m = v[ci::RTL_RETURN_ALT];
     cfg.attitude_law = if v[ci::ATTITUDE_LAW] == 0.0 {
         AttitudeLaw::Paper
+    } else if v[ci::ATTITUDE_LAW] == 2.0 {
+        AttitudeLaw::Predictive
     } else {
         AttitudeLaw::ActuatorAware
     };

@@ -51,7 +51,7 @@ pub(crate) const COMMENTS: &[(&str, &str)] = &[
     ("controller.nominal.motor_natural_freq", "Nominal motor natural frequency ω_n, rad/s, for the actuator-aware attitude law (the plant's default)"),
     ("controller.nominal.motor_damping", "Nominal motor damping ratio ζ (the plant's default: critically damped)"),
     ("controller.nominal.drag_accel_coeff", "Drag feed-forward ½ρC/m per axis x, y, z, 1/m (0: drag left to the STA, as the paper)"),
-    ("controller.attitude_law", "Attitude law: \"actuator_aware\" (the default: the paper's STA with the nominal motor model inverted on the rotor commands, so no limit cycle with the motors) or \"paper\" (eq. 17 as printed, which limit-cycles against the motors' lag)"),
+    ("controller.attitude_law", "Attitude law: \"actuator_aware\" (the default: the paper's STA with the nominal motor model inverted on the rotor commands, so no limit cycle with the motors), \"predictive\" (the same lead, and the attitude STA fed the σ of an actuator without the lead's residual lag: a Smith predictor on the modelled rotor speeds) or \"paper\" (eq. 17 as printed, which limit-cycles against the motors' lag)"),
     ("controller.law", "Control law the stack runs: \"sta\" (the paper's super-twisting laws; the default) or \"pid\" (a PX4-style cascaded PID with the gains of [controller.pid], for comparison)"),
     ("controller.pid", "Gains and limits of the PID law (law = \"pid\"), each PX4's default under its PX4 name; rate gains in PX4's normalised torque (1 = the axis' full authority)"),
     ("controller.pid.xy_p", "Horizontal position P gain, (m/s)/m (PX4 MPC_XY_P)"),
