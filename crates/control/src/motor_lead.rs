@@ -128,6 +128,14 @@
 //! | actuator_aware (default) | 0.0055, 0.0083, 1.68 | 0.048, 0.020 | 0.028, 0.014 | 0, 72.5 % | 16, 65 % |
 //! | predictive | 0.0025, 0.0005, 0.003 | 0.0029, 0.0005 | 0.0036, 0.0005 | 2, 80 % | 8, 76.5 % |
 //!
+//! Away from the nominal (same hover, roll °, U2/U3 N m, rotor rad/s; default → predictive):
+//! motors faster than the nominal, 100/50: 0.011, 0.017, 8.9 → 0.0021, 0.0005, 0.003; 50/25:
+//! 0.061, 0.033, 10.5 → 0.0025, 0.0005, 0.003; slower, 35/50: 0.0057, 0.0078, 0.91 → 0.0029,
+//! 0.0005, 0.003. An ideal actuator, 1000/50, is over-led by both (rotors 39 and 38 rad/s): fly
+//! the paper's law there (# Limits). With sensor noise (`scenarios/forest_fire_sensors.toml`)
+//! the hover's roll/pitch is set by the estimate's noise (0.13° and 0.135°), U2/U3 0.017 → 0.012
+//! N m, rotors 3.0 → 1.9 rad/s.
+//!
 //! The predictive law meets every hover target of issue 10 (the 50/50 and 25/25 torques and
 //! rotors that no lead met), the tracking RMSE at 25/25 is 0.005 m, and it fails fewer runs of
 //! the 25 rad/s campaign. It is not the default because the 50 rad/s campaign, with none
