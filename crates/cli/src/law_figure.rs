@@ -1,5 +1,7 @@
 //! Figure 8 of a run: U2 and roll over one second of the GPS-fixed hover, flown with the paper's
-//! explicit attitude law and with the actuator-aware law (the default), everything else equal.
+//! explicit attitude law and with the scenario's own law (the actuator-aware default, or
+//! `predictive` when the scenario selects it; actuator-aware when it selects the paper's),
+//! everything else equal.
 //!
 //! The paper's law limit-cycles against the motors' lag (`supertwist chatter-predict`); the
 //! figure shows the cycle and its absence at full rate. Both flights are flown again up to the
@@ -122,6 +124,17 @@ pub struct HoverLawsFigure {
     scenario: String,
     paper: Vec<(f64, f64, f64)>,
     aware: Vec<(f64, f64, f64)>,
+    /// The law flown against the paper's.
+    law: AttitudeLaw,
+}
+
+/// The law figure 8 flies against the paper's for `scenario`: its own, unless that is the
+/// paper's (then the default).
+pub fn compared_law(scenario: &Scenario) -> AttitudeLaw {
+    match scenario.controller.attitude_law {
+        AttitudeLaw::Paper => AttitudeLaw::DEFAULT,
+        law => law,
+    }
 }
 
 fn fly(scenario: &Scenario, law: AttitudeLaw, t0: f64, t1: f64) -> Vec<(f64, f64, f64)> {
@@ -157,20 +170,32 @@ impl HoverLawsFigure {
         let t0 = hover_start_s + WINDOW_OFFSET_S;
         let t1 = t0 + WINDOW_S;
         let window = |c: Option<&HoverCapture>| c.and_then(|c| c.window(t0, t1));
+        let law = compared_law(scenario);
         let (paper, aware) = rayon::join(
             || window(paper).unwrap_or_else(|| fly(scenario, AttitudeLaw::Paper, t0, t1)),
-            || window(aware).unwrap_or_else(|| fly(scenario, AttitudeLaw::ActuatorAware, t0, t1)),
+            || window(aware).unwrap_or_else(|| fly(scenario, law, t0, t1)),
         );
         Self {
             scenario: scenario.name.clone(),
             paper,
             aware,
+            law,
         }
     }
 
     /// Title, as in the report.
     pub const TITLE: &'static str =
-        "Figure 8. Hover, 1 s: U2 and roll, paper's law against actuator-aware";
+        "Figure 8. Hover, 1 s: U2 and roll, paper's law against the scenario's";
+}
+
+impl HoverLawsFigure {
+    fn law_label(&self) -> &'static str {
+        match self.law {
+            AttitudeLaw::ActuatorAware => "actuator-aware (default)",
+            AttitudeLaw::Predictive => "predictive",
+            AttitudeLaw::Paper => "paper's law",
+        }
+    }
 }
 
 impl Figure for HoverLawsFigure {
@@ -220,7 +245,7 @@ impl Figure for HoverLawsFigure {
         let font = ("sans-serif", 14).into_font();
         for (i, (label, color)) in [
             ("paper's law (eq. 17)", paper_color),
-            ("actuator-aware (default)", aware_color),
+            (self.law_label(), aware_color),
         ]
         .into_iter()
         .enumerate()

@@ -240,9 +240,10 @@ pub fn default_out_dir(scenario: &Scenario) -> PathBuf {
 /// Runs the scenario and writes every output. Returns an error only for I/O and drawing
 /// failures; a flight that did not complete is an `Ok` outcome with that status.
 pub fn run(loaded: &LoadedScenario, args: &RunArgs) -> Result<RunOutcome> {
-    // With the default attitude law on perfect sensors this flight is figure 8's second one.
+    // With the scenario's own (not the paper's) attitude law on perfect sensors this flight is
+    // figure 8's second one.
     let s = &loaded.scenario;
-    let reuse = s.controller.attitude_law == AttitudeLaw::ActuatorAware && !s.estimate_differs();
+    let reuse = s.controller.attitude_law != AttitudeLaw::Paper && !s.estimate_differs();
     run_flown(loaded, args, reuse, |scenario, sink, options| {
         // The scenario's [sensors] (perfect by default), seeded from [sim] seed.
         let result = supertwist_sim::run_with_sensors(
@@ -276,7 +277,7 @@ pub fn run_flown_by(
     run_flown(loaded, args, false, fly)
 }
 
-/// [`run_flown_by`]; with `reuse_hover`, the flight is the host's own with the actuator-aware
+/// [`run_flown_by`]; with `reuse_hover`, the flight is the host's own with figure 8's compared
 /// law on perfect sensors, and figure 8 takes that law's window from it instead of flying it.
 fn run_flown(
     loaded: &LoadedScenario,

@@ -185,7 +185,7 @@ pub mod config_index {
     pub const LIMITS: usize = 44;
     /// `limits.rtl_return_alt_m`.
     pub const RTL_RETURN_ALT: usize = 55;
-    /// `attitude_law`: 0 paper, 1 actuator aware.
+    /// `attitude_law`: 0 paper, 1 actuator aware, 2 predictive.
     pub const ATTITUDE_LAW: usize = 56;
     /// `vehicle.motor_natural_freq`, `vehicle.motor_damping` (the nominal motor model of the
     /// actuator-aware law; 2 values).
