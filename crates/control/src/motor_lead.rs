@@ -328,6 +328,7 @@ impl MotorLead {
     /// `dt` s after the previous step, within [ω_min, ω_max] of `p`. A `dt` that is not
     /// positive and finite advances nothing; non-finite commands or a non-positive nominal ω_n
     /// restart the lead at `desired`.
+    #[inline(always)]
     pub fn step(&mut self, p: &NominalParams, desired: [Real; 4], dt: Real) -> [Real; 4] {
         let finite = desired.iter().all(|w| w.is_finite());
         let led = self.lead(p, desired, finite, dt);
