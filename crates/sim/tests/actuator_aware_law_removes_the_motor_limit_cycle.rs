@@ -14,46 +14,10 @@
 //! that is the default now has none, and gives 0.0083 N m, 1.7 rad/s and 0.020 N m here
 //! (`crates/control/src/motor_lead.rs`, # Why third order). These bounds hold what it does.
 
+mod hover_chattering;
+
+use hover_chattering::{fly, hover, roll_pitch, torque, DEG};
 use supertwist_control::AttitudeLaw as AttitudeLawSetting;
-use supertwist_sim::chattering::WindowChattering;
-use supertwist_sim::{run, NullSink, RunOptions, RunResult, Scenario};
-
-const DEG: f64 = std::f64::consts::PI / 180.0;
-
-/// Flies the forest-fire mission with plant motor ω_n `plant`, nominal ω_n `nominal` (rad/s)
-/// and the attitude law `law`.
-fn fly(plant: f64, nominal: f64, law: AttitudeLawSetting) -> RunResult {
-    let mut s = Scenario::forest_fire();
-    s.vehicle.motor_natural_freq = plant;
-    s.controller.vehicle.motor_natural_freq = nominal;
-    s.controller.attitude_law = law;
-    run(&s, &mut NullSink, RunOptions::default())
-}
-
-fn hover(r: &RunResult) -> &WindowChattering {
-    assert!(r.status.is_completed(), "status: {}", r.status);
-    let h = r
-        .metrics
-        .chattering
-        .hover
-        .as_ref()
-        .expect("the mission has a GPS-fixed hover");
-    assert!(
-        h.t_start_s < 33.5 && h.t_end_s > 37.5,
-        "hover window {}..{} s",
-        h.t_start_s,
-        h.t_end_s
-    );
-    h
-}
-
-fn roll_pitch(h: &WindowChattering) -> f64 {
-    h.euler_hf_rms_rad[0].max(h.euler_hf_rms_rad[1])
-}
-
-fn torque(h: &WindowChattering) -> f64 {
-    h.u_hf_rms[1].max(h.u_hf_rms[2])
-}
 
 #[test]
 fn default_motors_hover_without_chattering() {

@@ -12,45 +12,16 @@
 //! which the motors filter out. The bounds below are the targets, with the measured values well
 //! inside them.
 
+mod hover_chattering;
+
+use hover_chattering::{hover, roll_pitch, torque, DEG};
 use supertwist_control::AttitudeLaw;
-use supertwist_sim::chattering::WindowChattering;
-use supertwist_sim::{run, NullSink, RunOptions, RunResult, Scenario};
+use supertwist_sim::RunResult;
 
-const DEG: f64 = std::f64::consts::PI / 180.0;
-
-/// Flies the forest-fire mission with the predictive law, plant motor ω_n `plant` and nominal
-/// ω_n `nominal` (rad/s).
+/// The forest-fire mission with the predictive law, plant motor ω_n `plant` and nominal ω_n
+/// `nominal` (rad/s).
 fn fly(plant: f64, nominal: f64) -> RunResult {
-    let mut s = Scenario::forest_fire();
-    s.vehicle.motor_natural_freq = plant;
-    s.controller.vehicle.motor_natural_freq = nominal;
-    s.controller.attitude_law = AttitudeLaw::Predictive;
-    run(&s, &mut NullSink, RunOptions::default())
-}
-
-fn hover(r: &RunResult) -> &WindowChattering {
-    assert!(r.status.is_completed(), "status: {}", r.status);
-    let h = r
-        .metrics
-        .chattering
-        .hover
-        .as_ref()
-        .expect("the mission has a GPS-fixed hover");
-    assert!(
-        h.t_start_s < 33.5 && h.t_end_s > 37.5,
-        "hover window {}..{} s",
-        h.t_start_s,
-        h.t_end_s
-    );
-    h
-}
-
-fn roll_pitch(h: &WindowChattering) -> f64 {
-    h.euler_hf_rms_rad[0].max(h.euler_hf_rms_rad[1])
-}
-
-fn torque(h: &WindowChattering) -> f64 {
-    h.u_hf_rms[1].max(h.u_hf_rms[2])
+    hover_chattering::fly(plant, nominal, AttitudeLaw::Predictive)
 }
 
 #[test]
