@@ -123,7 +123,8 @@ pub fn capture(scenario: &Scenario, law: AttitudeLaw, cancel: &AtomicBool) -> Ho
 pub struct HoverLawsFigure {
     scenario: String,
     paper: Vec<(f64, f64, f64)>,
-    aware: Vec<(f64, f64, f64)>,
+    /// The rows of the scenario's own law ([`compared_law`]).
+    own: Vec<(f64, f64, f64)>,
     /// The law flown against the paper's.
     law: AttitudeLaw,
 }
@@ -159,26 +160,26 @@ impl HoverLawsFigure {
 
     /// As [`Self::fly`], with each law's window taken from its capture (a flight of the same
     /// scenario with that law on perfect sensors: the paper's from [`capture`], the
-    /// actuator-aware one from the run itself) where the capture covers the window; the others
+    /// scenario's own from the run itself) where the capture covers the window; the others
     /// are flown.
     pub fn fly_reusing(
         scenario: &Scenario,
         hover_start_s: f64,
         paper: Option<&HoverCapture>,
-        aware: Option<&HoverCapture>,
+        own: Option<&HoverCapture>,
     ) -> Self {
         let t0 = hover_start_s + WINDOW_OFFSET_S;
         let t1 = t0 + WINDOW_S;
         let window = |c: Option<&HoverCapture>| c.and_then(|c| c.window(t0, t1));
         let law = compared_law(scenario);
-        let (paper, aware) = rayon::join(
+        let (paper, own_rows) = rayon::join(
             || window(paper).unwrap_or_else(|| fly(scenario, AttitudeLaw::Paper, t0, t1)),
-            || window(aware).unwrap_or_else(|| fly(scenario, law, t0, t1)),
+            || window(own).unwrap_or_else(|| fly(scenario, law, t0, t1)),
         );
         Self {
             scenario: scenario.name.clone(),
             paper,
-            aware,
+            own: own_rows,
             law,
         }
     }
@@ -211,14 +212,14 @@ impl Figure for HoverLawsFigure {
         let (plot, legend) = area.split_horizontally(area.dim_in_pixel().0 - 260);
         let panels = plot.split_evenly((2, 1));
         let paper_color = RGBColor(200, 40, 40);
-        let aware_color = RGBColor(30, 90, 200);
+        let own_color = RGBColor(30, 90, 200);
         type Pick = fn(&(f64, f64, f64)) -> f64;
         let picks: [(&str, Pick); 2] = [
             ("U2 (roll torque) [N·m]", |r| r.1),
             ("roll φ [deg]", |r| r.2.to_degrees()),
         ];
         for (k, (panel, (desc, pick))) in panels.iter().zip(picks).enumerate() {
-            let all = self.paper.iter().chain(&self.aware);
+            let all = self.paper.iter().chain(&self.own);
             let (x0, x1) = chart::padded_range(all.clone().map(|r| r.0), 0.0);
             let (y0, y1) = chart::padded_range(all.map(pick), 0.1);
             let mut c = ChartBuilder::on(panel)
@@ -238,14 +239,14 @@ impl Figure for HoverLawsFigure {
                 paper_color.stroke_width(2),
             ))?;
             c.draw_series(LineSeries::new(
-                self.aware.iter().map(|r| (r.0, pick(r))),
-                aware_color.stroke_width(2),
+                self.own.iter().map(|r| (r.0, pick(r))),
+                own_color.stroke_width(2),
             ))?;
         }
         let font = ("sans-serif", 14).into_font();
         for (i, (label, color)) in [
             ("paper's law (eq. 17)", paper_color),
-            (self.law_label(), aware_color),
+            (self.law_label(), own_color),
         ]
         .into_iter()
         .enumerate()
@@ -266,7 +267,7 @@ mod tests {
     fn the_paper_law_swings_and_the_default_does_not() {
         let s = Scenario::forest_fire();
         let f = HoverLawsFigure::fly(&s, 33.125);
-        assert!(f.paper.len() > 900 && f.aware.len() > 900);
+        assert!(f.paper.len() > 900 && f.own.len() > 900);
         let swing = |rows: &[(f64, f64, f64)]| {
             let (lo, hi) = rows
                 .iter()
@@ -278,10 +279,10 @@ mod tests {
         // Peak to peak over the 1 s window: 0.114 against 0.023 N m with the third-order lead
         // (its hover HF RMS is 6× below the paper law's).
         assert!(
-            swing(&f.paper) > 4.0 * swing(&f.aware),
+            swing(&f.paper) > 4.0 * swing(&f.own),
             "U2 swing: paper {} N m, actuator-aware {} N m",
             swing(&f.paper),
-            swing(&f.aware)
+            swing(&f.own)
         );
         let svg = chart::render_svg(&f).unwrap();
         assert!(svg.contains("actuator-aware (default)"));

@@ -532,15 +532,7 @@ impl ControlStack {
         let e = self.evaluate(cfg, est, sp, dt);
         let exact = attitude::virtual_controls(p, [target[1], target[2], target[3]]);
         let old_now = self.last_att_refs.map(|refs| {
-            let omega_r = attitude::residual_rotor_speed(&self.last.rotor_speed_cmd);
-            let k_att = [g.k[ROLL], g.k[PITCH], g.k[YAW]];
-            let mut old = attitude::surfaces(p, k_att, est, &refs, omega_r);
-            if cfg.attitude_law == AttitudeLaw::Predictive {
-                let c = self.pred.correction();
-                for j in 0..3 {
-                    old[j].sigma -= c[j];
-                }
-            }
+            let old = self.attitude_surfaces(cfg, est, &refs);
             let out = |j: usize, i: usize| self.sta[i].output(old[j].sigma) + old[j].known;
             [out(0, ROLL), out(1, PITCH), out(2, YAW)]
         });
@@ -635,15 +627,7 @@ impl ControlStack {
             rate: Vec3::new(rate[0], rate[1], finite_or_zero(sp.yaw.vel)),
             acc: Vec3::new(0.0, 0.0, finite_or_zero(sp.yaw.acc)),
         };
-        let omega_r = attitude::residual_rotor_speed(&self.last.rotor_speed_cmd);
-        let k_att = [g.k[ROLL], g.k[PITCH], g.k[YAW]];
-        let mut s = attitude::surfaces(p, k_att, est, &refs, omega_r);
-        if cfg.attitude_law == AttitudeLaw::Predictive {
-            let c = self.pred.correction();
-            for j in 0..3 {
-                s[j].sigma -= c[j];
-            }
-        }
+        let s = self.attitude_surfaces(cfg, est, &refs);
         let mut v = [0.0; 3];
         for (j, i) in [ROLL, PITCH, YAW].into_iter().enumerate() {
             e.sigma[i] = s[j].sigma;
@@ -662,6 +646,28 @@ impl ControlStack {
 }
 
 impl ControlStack {
+    /// The attitude surfaces [φ, θ, ψ] for `refs` on `est`, with the gyroscopic feed-forward on
+    /// the last rotor commands; under [`AttitudeLaw::Predictive`] their σ is the predicted
+    /// σ − p the STA is fed.
+    fn attitude_surfaces(
+        &self,
+        cfg: &ControllerConfig,
+        est: &Estimate,
+        refs: &attitude::AttitudeRefs,
+    ) -> [laws::Surface; 3] {
+        let g = &cfg.gains;
+        let omega_r = attitude::residual_rotor_speed(&self.last.rotor_speed_cmd);
+        let k_att = [g.k[ROLL], g.k[PITCH], g.k[YAW]];
+        let mut s = attitude::surfaces(&cfg.vehicle, k_att, est, refs, omega_r);
+        if cfg.attitude_law == AttitudeLaw::Predictive {
+            let c = self.pred.correction();
+            for (sj, cj) in s.iter_mut().zip(c) {
+                sj.sigma -= cj;
+            }
+        }
+        s
+    }
+
     /// The roll and pitch (rad) that the reference acceleration of a position setpoint `sp`
     /// alone requires (the inversion of eq. (28) applied to ẍ_r, ÿ_r and g + z̈_r), at the
     /// estimated attitude `trig`: what the reference-rate filter differentiates. Level for
