@@ -582,6 +582,7 @@ impl PySimulation {
             },
             vertical,
             yaw: AxisRef::hold(finite("yaw", yaw)?),
+            landing: false,
         })
     }
 
@@ -595,6 +596,7 @@ impl PySimulation {
             },
             vertical: VerticalSetpoint::Altitude(AxisRef::hold(finite("z", z)?)),
             yaw: AxisRef::hold(finite("yaw", yaw)?),
+            landing: false,
         })
     }
 

@@ -480,6 +480,7 @@ pub fn config_floats(cfg: &ControllerConfig) -> [f32; CONFIG_FLOATS] {
         }
     }
     v[ci::RTL_RETURN_ALT] = l.rtl_return_alt_m as f32;
+    v[ci::LAND_TILT] = l.land_tilt_max_rad as f32;
     v[ci::ATTITUDE_LAW] = match cfg.attitude_law {
         supertwist_control::AttitudeLaw::Paper => 0.0,
         supertwist_control::AttitudeLaw::ActuatorAware => 1.0,

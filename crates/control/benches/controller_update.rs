@@ -182,6 +182,7 @@ fn pid_stack_only(bencher: Bencher) {
         },
         vertical: VerticalSetpoint::Altitude(AxisRef::hold(10.1)),
         yaw: AxisRef::hold(0.1),
+        landing: false,
     };
     bencher.bench_local(|| {
         black_box(stack.update(&cfg, black_box(&est), black_box(&sp), 0.001));
@@ -204,6 +205,7 @@ fn stack_only(bencher: Bencher) {
         },
         vertical: VerticalSetpoint::Altitude(AxisRef::hold(10.1)),
         yaw: AxisRef::hold(0.1),
+        landing: false,
     };
     bencher.bench_local(|| {
         black_box(stack.update(&cfg, black_box(&est), black_box(&sp), 0.001));

@@ -147,6 +147,10 @@ pub struct Limits {
     pub takeoff_speed_mps: Real,
     /// Descent speed of a land item, m/s.
     pub land_speed_mps: Real,
+    /// Largest tilt reference while a land item or a return-to-launch descends, rad. Default 12°
+    /// as PX4's `MPC_TILTMAX_LND`; at most [`Self::tilt_max_rad`] applies. See
+    /// [`crate::Setpoint::landing`].
+    pub land_tilt_max_rad: Real,
     /// Default waypoint acceptance radius, m. Default 0.3 m.
     pub acceptance_radius_m: Real,
     /// Smallest value allowed for cos φ cos θ when dividing by it (eq. 18, 20). Default
@@ -179,6 +183,7 @@ impl Limits {
             accel_max_mps2: 1.5,
             takeoff_speed_mps: 1.0,
             land_speed_mps: 0.7,
+            land_tilt_max_rad: 12.0 * crate::math::PI / 180.0,
             acceptance_radius_m: 0.3,
             min_tilt_cos: 0.25,
             rtl_return_alt_m: 10.0,
@@ -478,7 +483,7 @@ impl Gains {
 }
 
 impl Limits {
-    /// Checks every limit: tilt in (0, 1.5) rad, rates and speeds > 0, deadzone in [0, 0.5),
+    /// Checks every limit: tilt and land tilt in (0, 1.5) rad, rates and speeds > 0, deadzone in [0, 0.5),
     /// `min_tilt_cos` in (0, 1].
     pub fn validate(&self) -> Result<(), ConfigError> {
         let c = Checker { section: "limits" };
@@ -510,6 +515,14 @@ impl Limits {
         c.positive("accel_max_mps2", None, self.accel_max_mps2, "m/s²")?;
         c.positive("takeoff_speed_mps", None, self.takeoff_speed_mps, "m/s")?;
         c.positive("land_speed_mps", None, self.land_speed_mps, "m/s")?;
+        let t = self.land_tilt_max_rad;
+        c.check(
+            t.is_finite() && t > 0.0 && t < 1.5,
+            "land_tilt_max_rad",
+            None,
+            t,
+            Expected::Range("a number in (0, 1.5) rad (below 86°)"),
+        )?;
         c.positive("acceptance_radius_m", None, self.acceptance_radius_m, "m")?;
         c.non_negative("rtl_return_alt_m", None, self.rtl_return_alt_m, "m")?;
         let m = self.min_tilt_cos;

@@ -68,6 +68,12 @@ pub struct Setpoint {
     pub vertical: VerticalSetpoint,
     /// Yaw reference ψ_r (rad) with rate (rad/s) and acceleration (rad/s²).
     pub yaw: AxisRef,
+    /// The vehicle is in a landing descent: the stack limits the tilt of a position setpoint to
+    /// [`crate::Limits::land_tilt_max_rad`] in place of [`crate::Limits::tilt_max_rad`], as
+    /// PX4's `FlightTaskAuto` applies `MPC_TILTMAX_LND` while it lands. A fix that steps the
+    /// position estimate a few centimetres above the ground then moves the vehicle sideways
+    /// gently instead of tilting it by tens of degrees as it touches down.
+    pub landing: bool,
 }
 
 impl Setpoint {
@@ -80,6 +86,7 @@ impl Setpoint {
             },
             vertical: VerticalSetpoint::Thrust { th_r: 0.0 },
             yaw: AxisRef::hold(yaw_rad),
+            landing: false,
         }
     }
 }

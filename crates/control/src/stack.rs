@@ -223,6 +223,8 @@ pub struct ControlStack {
     sta: [SuperTwisting; 6],
     mixer: Mixer,
     tilt: position::TiltLimit,
+    /// The tilt limit of a landing descent ([`Setpoint::landing`]).
+    land_tilt: position::TiltLimit,
     ref_rate: RefRate,
     last_dt: Real,
     last: StackOutput,
@@ -262,6 +264,7 @@ impl ControlStack {
             }),
             mixer: Mixer::new(&cfg.vehicle),
             tilt: position::TiltLimit::of(&cfg.limits),
+            land_tilt: position::TiltLimit::landing(&cfg.limits),
             ref_rate: RefRate::default(),
             last_dt: 0.0,
             last: StackOutput::ZERO,
@@ -281,6 +284,10 @@ impl ControlStack {
         sta: [SuperTwisting::new(0.0, 0.0, 0.0, Switching::Sign); 6],
         mixer: Mixer::new(&crate::NominalParams::DEFAULT),
         tilt: position::TiltLimit {
+            limit: 0.0,
+            sin_limit: 0.0,
+        },
+        land_tilt: position::TiltLimit {
             limit: 0.0,
             sin_limit: 0.0,
         },
@@ -328,6 +335,7 @@ impl ControlStack {
         }
         self.mixer = Mixer::new(&cfg.vehicle);
         self.tilt = position::TiltLimit::of(&cfg.limits);
+        self.land_tilt = position::TiltLimit::landing(&cfg.limits);
         self.pid.configure(cfg);
     }
 
@@ -600,7 +608,12 @@ impl ControlStack {
                     self.sta[X].output_with(s[0].sigma, e.switch_value[X]) + s[0].known,
                     self.sta[Y].output_with(s[1].sigma, e.switch_value[Y]) + s[1].known,
                 ];
-                let tilt = position::desired_attitude_at(p, &self.tilt, v, u1, trig.sp, trig.cp);
+                let limit = if sp.landing {
+                    &self.land_tilt
+                } else {
+                    &self.tilt
+                };
+                let tilt = position::desired_attitude_at(p, limit, v, u1, trig.sp, trig.cp);
                 for (j, i) in [X, Y].into_iter().enumerate() {
                     e.sigma[i] = s[j].sigma;
                     e.known[i] = s[j].known;
@@ -738,6 +751,7 @@ mod tests {
             },
             vertical: VerticalSetpoint::Altitude(AxisRef::hold(2.0)),
             yaw: AxisRef::hold(0.0),
+            landing: false,
         };
         for _ in 0..50 {
             stack.update(&cfg, &est, &pos, 0.001);
@@ -784,6 +798,53 @@ mod tests {
         assert_eq!(out.euler_ref.y, 0.0);
         assert_eq!(out.euler_ref.z, 0.0);
         assert!(out.rotor_speed_cmd.iter().all(|w| w.is_finite()));
+    }
+
+    #[test]
+    fn a_landing_position_setpoint_tilts_at_most_the_land_tilt_limit() {
+        // 3 m south of the reference at hover height, moving away at 3 m/s: the position STA asks for more than either
+        // limit. Landing, the largest roll/pitch reference is MPC_TILTMAX_LND; otherwise the
+        // tilt limit.
+        let mut cfg = ControllerConfig::default();
+        for law in [ControlLaw::Sta, ControlLaw::Pid] {
+            cfg.law = law;
+            for landing in [false, true] {
+                let mut stack = ControlStack::new();
+                stack.configure(&cfg);
+                let est = Estimate {
+                    position: Vec3::new(0.0, 0.0, 0.5),
+                    velocity: Vec3::new(0.0, -3.0, 0.0),
+                    ..Estimate::default()
+                };
+                let sp = Setpoint {
+                    horizontal: HorizontalSetpoint::Position {
+                        x: AxisRef::hold(0.0),
+                        y: AxisRef::hold(3.0),
+                    },
+                    vertical: VerticalSetpoint::Altitude(AxisRef::hold(0.5)),
+                    yaw: AxisRef::hold(0.0),
+                    landing,
+                };
+                let mut largest: Real = 0.0;
+                for _ in 0..50 {
+                    let out = stack.update(&cfg, &est, &sp, 0.001);
+                    largest = largest.max(out.euler_ref.x.abs().max(out.euler_ref.y.abs()));
+                }
+                let limit = if landing {
+                    cfg.limits.land_tilt_max_rad
+                } else {
+                    cfg.limits.tilt_max_rad
+                };
+                assert!(
+                    largest <= limit + 1e-9,
+                    "{law:?} landing {landing}: {largest}"
+                );
+                assert!(
+                    largest > 0.9 * limit,
+                    "{law:?} landing {landing}: {largest}"
+                );
+            }
+        }
     }
 
     #[test]

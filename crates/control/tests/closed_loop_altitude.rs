@@ -16,6 +16,7 @@ fn setpoint(roll: Real, z: AxisRef) -> Setpoint {
         horizontal: HorizontalSetpoint::Attitude { roll, pitch: 0.0 },
         vertical: VerticalSetpoint::Altitude(z),
         yaw: AxisRef::hold(0.0),
+        landing: false,
     }
 }
 
@@ -98,6 +99,7 @@ fn manual_thrust_with_zero_throttle_reference_holds_climb_rate_when_tilted() {
         },
         vertical: VerticalSetpoint::Thrust { th_r: 0.0 },
         yaw: AxisRef::hold(0.0),
+        landing: false,
     };
     for _ in 0..3000 {
         let out = stack.update(&cfg, &plant.estimate(), &sp, DT);

@@ -16,6 +16,7 @@ fn attitude_setpoint(roll: Real, pitch: Real, yaw: Real) -> Setpoint {
         horizontal: HorizontalSetpoint::Attitude { roll, pitch },
         vertical: VerticalSetpoint::Thrust { th_r: 0.0 },
         yaw: AxisRef::hold(yaw),
+        landing: false,
     }
 }
 

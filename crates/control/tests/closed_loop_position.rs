@@ -19,6 +19,7 @@ fn hold(x: Real, y: Real, z: Real, yaw: Real) -> Setpoint {
         },
         vertical: VerticalSetpoint::Altitude(AxisRef::hold(z)),
         yaw: AxisRef::hold(yaw),
+        landing: false,
     }
 }
 
@@ -86,6 +87,7 @@ fn tracks_a_circle_with_feed_forward_against_a_steady_wind_force() {
             },
             vertical: VerticalSetpoint::Altitude(AxisRef::hold(5.0)),
             yaw: AxisRef::hold(1.0),
+            landing: false,
         };
         let out = stack.update(&cfg, &plant.estimate(), &sp, DT);
         plant.step(&out.rotor_speed_cmd, DT, 5);

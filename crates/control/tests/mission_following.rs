@@ -1,6 +1,7 @@
 //! Mission following: from the ground, the autonomous mode takes off, flies its waypoints with
 //! per-item yaw (face travel, fixed heading) and hold time, lands, reports every item reached in
-//! order, then the mission's completion and the disarm — tracking its C² reference closely.
+//! order, then the mission's completion and the disarm — tracking its C² reference closely, and
+//! descends under the landing tilt limit (PX4's `MPC_TILTMAX_LND`) only while it lands.
 
 mod support;
 
@@ -43,6 +44,9 @@ fn takes_off_flies_the_waypoints_lands_and_reports_each_step() {
     let mut completed_at = None;
     let mut disarmed_at = None;
     let mut max_err: Real = 0.0;
+    // Steps flagged as landing before the land item, and on it; largest tilt reference on it.
+    let (mut landing_early, mut landing_steps) = (0usize, 0usize);
+    let mut landing_tilt: Real = 0.0;
     // (t, yaw, mission index, reference speed)
     let mut log: Vec<(Real, Real, u16, Real)> = Vec::new();
     let ok = sim.run_until(120.0, |s, out| {
@@ -56,6 +60,14 @@ fn takes_off_flies_the_waypoints_lands_and_reports_each_step() {
         if out.events.disarmed {
             disarmed_at = Some(s.t);
             return true;
+        }
+        if s.ctl.last_setpoint().landing {
+            if tm.mission_index < 4 {
+                landing_early += 1;
+            }
+            landing_steps += 1;
+            let r = s.ctl.stack().last().euler_ref;
+            landing_tilt = landing_tilt.max(r.x.abs()).max(r.y.abs());
         }
         if tm.armed && tm.mission_index < 4 {
             max_err = max_err.max((tm.position_ref - s.plant.pos).norm());
@@ -107,6 +119,17 @@ fn takes_off_flies_the_waypoints_lands_and_reports_each_step() {
         t3 - t2
     );
     assert!(max_err < 0.25, "tracking error {max_err} m");
+    assert_eq!(landing_early, 0, "landing flagged before the land item");
+    // The descent from 5 m at 0.7 m/s takes about 7 s (1 kHz steps).
+    assert!(
+        landing_steps > 6000,
+        "landing flagged for {landing_steps} steps"
+    );
+    let lim = sim.ctl.config().limits.land_tilt_max_rad;
+    assert!(
+        landing_tilt <= lim,
+        "tilt reference {landing_tilt} rad while landing"
+    );
     assert!(yaw_err_leg1 < 0.05 && yaw_err_leg2 < 0.05, "face travel");
     assert!(yaw_err_heading < 0.05, "fixed heading");
     let last = sim.last.unwrap();

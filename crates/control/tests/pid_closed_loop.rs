@@ -27,6 +27,7 @@ fn hold(x: Real, y: Real, z: Real, yaw: Real) -> Setpoint {
         },
         vertical: VerticalSetpoint::Altitude(AxisRef::hold(z)),
         yaw: AxisRef::hold(yaw),
+        landing: false,
     }
 }
 

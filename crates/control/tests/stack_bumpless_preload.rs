@@ -29,6 +29,7 @@ fn stick(roll: Real, pitch: Real, vertical: VerticalSetpoint, yaw: Real) -> Setp
         horizontal: HorizontalSetpoint::Attitude { roll, pitch },
         vertical,
         yaw: AxisRef::hold(yaw),
+        landing: false,
     }
 }
 
@@ -42,6 +43,7 @@ fn capture(p: &Plant, yaw: Real) -> Setpoint {
         },
         vertical: VerticalSetpoint::Altitude(axis(p.z, p.vz)),
         yaw: AxisRef::hold(yaw),
+        landing: false,
     }
 }
 
@@ -53,6 +55,7 @@ fn goto(x: Real, y: Real, z: Real, yaw: Real) -> Setpoint {
         },
         vertical: VerticalSetpoint::Altitude(AxisRef::hold(z)),
         yaw: AxisRef::hold(yaw),
+        landing: false,
     }
 }
 

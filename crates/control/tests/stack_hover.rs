@@ -29,6 +29,7 @@ fn hover_gives_weight_and_equal_rotor_speeds() {
             horizontal,
             vertical: VerticalSetpoint::Altitude(AxisRef::hold(7.5)),
             yaw: AxisRef::hold(1.2),
+            landing: false,
         };
         let mut stack = ControlStack::new();
         for _ in 0..100 {

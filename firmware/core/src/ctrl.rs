@@ -87,6 +87,7 @@ pub fn controller_config(v: &[f32; supertwist_pil_proto::CONFIG_FLOATS]) -> Cont
     l.acceptance_radius_m = v[p + 9];
     l.min_tilt_cos = v[p + 10];
     l.rtl_return_alt_m = v[ci::RTL_RETURN_ALT];
+    l.land_tilt_max_rad = v[ci::LAND_TILT];
     cfg.attitude_law = if v[ci::ATTITUDE_LAW] == 0.0 {
         AttitudeLaw::Paper
     } else if v[ci::ATTITUDE_LAW] == 2.0 {

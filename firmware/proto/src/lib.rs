@@ -50,7 +50,7 @@
 #![warn(missing_docs)]
 
 /// Protocol version carried by [`Msg::Hello`]; bumped on any layout change.
-pub const VERSION: u8 = 1;
+pub const VERSION: u8 = 2;
 
 /// Largest frame body (type, payload, CRC), bytes.
 pub const MAX_BODY: usize = 256;
@@ -161,7 +161,7 @@ impl AckCode {
 }
 
 /// Number of `f32` in a `Config` payload.
-pub const CONFIG_FLOATS: usize = 59;
+pub const CONFIG_FLOATS: usize = 60;
 
 /// Where each configuration value sits in the `Config` payload (index into the `f32` list).
 /// Field names are the control crate's `ControllerConfig` (`vehicle`, `gains`, `limits`).
@@ -190,6 +190,8 @@ pub mod config_index {
     /// `vehicle.motor_natural_freq`, `vehicle.motor_damping` (the nominal motor model of the
     /// actuator-aware law; 2 values).
     pub const MOTOR: usize = 57;
+    /// `limits.land_tilt_max_rad`.
+    pub const LAND_TILT: usize = 59;
 }
 
 /// A mission item on the wire (payload of [`Msg::MissionItem`], 35 bytes):

@@ -161,6 +161,12 @@ pub const PARAMS: &[ParamSpec] = &[
         "landing descent speed, m/s"
     ),
     limit!(
+        "MPC_TILTMAX_LND",
+        land_tilt_max_rad,
+        DEG,
+        "largest tilt reference while landing, deg (PX4's name)"
+    ),
+    limit!(
         "LIM_ACC_RAD",
         acceptance_radius_m,
         1.0,

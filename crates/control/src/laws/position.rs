@@ -168,6 +168,13 @@ pub fn tilt_limit(limits: &Limits) -> Real {
     clamp(limits.tilt_max_rad, 0.0, TILT_LIMIT_CAP_RAD)
 }
 
+/// The tilt limit applied while landing, rad: `limits.land_tilt_max_rad`, at most
+/// [`tilt_limit`].
+#[inline]
+pub fn land_tilt_limit(limits: &Limits) -> Real {
+    clamp(limits.land_tilt_max_rad, 0.0, tilt_limit(limits))
+}
+
 /// From the virtual controls `v` = [V1, V3] (m/s²) and this step's thrust `u1` (N) to the
 /// desired roll and pitch at heading `yaw` (rad), within the tilt limit (module docs).
 pub fn desired_attitude(
@@ -199,7 +206,15 @@ pub struct TiltLimit {
 impl TiltLimit {
     /// The tilt limit of `limits` ([`tilt_limit`]) and its sine.
     pub fn of(limits: &Limits) -> Self {
-        let limit = tilt_limit(limits);
+        Self::at(tilt_limit(limits))
+    }
+
+    /// The landing descent's tilt limit ([`land_tilt_limit`]) and its sine.
+    pub fn landing(limits: &Limits) -> Self {
+        Self::at(land_tilt_limit(limits))
+    }
+
+    fn at(limit: Real) -> Self {
         Self {
             limit,
             sin_limit: math::sin(limit),

@@ -172,6 +172,7 @@ impl FlightTask for Altitude {
                 horizontal: HorizontalSetpoint::Attitude { roll, pitch },
                 vertical: VerticalSetpoint::Altitude(self.z.state.axis(2)),
                 yaw,
+                landing: false,
             },
             events: ModeEvents {
                 landed: self.landed,

@@ -463,6 +463,7 @@ impl FlightTask for Autonomous {
                     pos: math::wrap_pi(self.yaw_now.pos),
                     ..self.yaw_now
                 },
+                landing: matches!(self.phase, Phase::Descend | Phase::Landed),
             },
             events: self.events,
         }

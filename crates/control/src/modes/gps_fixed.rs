@@ -97,6 +97,7 @@ impl FlightTask for GpsFixed {
             },
             vertical: VerticalSetpoint::Altitude(z.axis(2)),
             yaw,
+            landing: false,
         })
     }
 }

@@ -129,6 +129,7 @@ impl FlightTask for Manual {
             horizontal: HorizontalSetpoint::Attitude { roll, pitch },
             vertical: VerticalSetpoint::Thrust { th_r: self.th_r },
             yaw,
+            landing: false,
         })
     }
 }

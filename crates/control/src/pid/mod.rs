@@ -367,7 +367,11 @@ impl PidStack {
         } else {
             est.euler.z
         };
-        let tilt_max = laws::position::tilt_limit(lim);
+        let tilt_max = if sp.landing {
+            laws::position::land_tilt_limit(lim)
+        } else {
+            laws::position::tilt_limit(lim)
+        };
         let thr_min = g.thr_min * self.thrust_max;
         let thr_max = g.thr_max * self.thrust_max;
 
@@ -584,6 +588,7 @@ mod tests {
             },
             vertical: VerticalSetpoint::Altitude(crate::AxisRef::hold(5.0)),
             yaw: crate::AxisRef::hold(0.7),
+            landing: false,
         };
         for _ in 0..10 {
             let out = pid.update(&cfg, &mixer, &est, &sp, 0.001);
