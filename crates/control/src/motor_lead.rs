@@ -219,76 +219,82 @@ impl AttitudeLaw {
     }
 }
 
-/// The state of the motor lead: the filter F's output y and its first two derivatives per rotor
-/// (rad/s, rad/s², rad/s³), and the step's coefficients, computed once per (dt, ω_n, ζ).
+/// The state of the motor lead: per rotor, F's output y = x₃ and the differences d₁ = x₁ − x₂,
+/// d₂ = x₂ − x₃ of the outputs x₁, x₂, x₃ of the three first-order stages ω_f/(s + ω_f) whose
+/// cascade is F (rad/s), and the step's coefficients, computed once per (dt, ω_n, ζ).
 ///
 /// Two leads are equal when their states are: the coefficient cache is not compared.
 #[derive(Clone, Copy, Debug)]
 pub struct MotorLead {
-    x: [[Real; 3]; 4],
+    /// y per rotor, rad/s.
+    y: [Real; 4],
+    /// d₁ (`diff[0]`) and d₂ (`diff[1]`) per rotor, rad/s.
+    diff: [[Real; 4]; 2],
     valid: bool,
     coef: LeadCoefficients,
 }
 
-/// The lead's step as a linear map, for one (dt, ω_n, ζ): the trapezoidal step of F,
-/// x⁺ = Q x + R u with x = (y, ẏ, ÿ), and the output L u = o · x.
+/// The lead's step for one (dt, ω_n, ζ): F as three cascaded stages ẋ₁ = ω_f (u − x₁),
+/// ẋ₂ = ω_f (x₁ − x₂), ẋ₃ = ω_f (x₂ − x₃), y = x₃, integrated by the trapezoidal rule with u
+/// held over the step:
+///
+/// ```text
+/// x₁⁺ = x₁ + δ₁,  δ₁ = 2c (u − x₁);   x₂⁺ = x₂ + δ₂,  δ₂ = c (2 d₁ + δ₁);
+/// x₃⁺ = x₃ + δ₃,  δ₃ = c (2 d₂ + δ₂);   c = (h ω_f/2) / (1 + h ω_f/2),
+/// ```
+///
+/// kept as y⁺ = y + δ₃, d₁⁺ = d₁ + δ₁ − δ₂, d₂⁺ = d₂ + δ₂ − δ₃ with u − x₁ = (u − y) − d₂ − d₁.
+/// This is the trapezoidal step of the whole cascade (each stage's implicit equation only
+/// involves the one before it), so in exact arithmetic it is the same step as that of F's
+/// companion form in (y, ẏ, ÿ), which the first version ran with a 3×3 matrix: the trapezoidal
+/// rule commutes with a linear change of state. It takes 13 operations per rotor in place of 21.
+/// The output is the motor inverse applied to y: y + (2ζ/ω_n) ẏ + ÿ/ω_n², with ẏ = ω_f d₂ and
+/// ÿ = ω_f² (d₁ − d₂), so L u = y + b₁ d₂ + b₂ (d₁ − d₂), b₁ = 2ζ ω_f/ω_n = 2ζr,
+/// b₂ = (ω_f/ω_n)² = r². Keeping the differences, not x₁, x₂, x₃, matters in f32: increments
+/// below half an ulp of x ≈ 500 rad/s would stall each stage a few 10⁻⁵ rad/s short of the one
+/// before it, an offset the output multiplies by r² = 25; the differences settle at 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct LeadCoefficients {
-    /// (dt s, ω_n rad/s, ζ) these were computed for; NaN before the first step.
+    /// (dt s, ω_n rad/s, ζ) these were computed for: a valid dt and a usable motor model only;
+    /// NaN before the first step.
     key: [Real; 3],
-    q: [[Real; 3]; 3],
-    r: [Real; 3],
-    o: [Real; 3],
+    /// 2c and c of the step (dimensionless).
+    gain: [Real; 2],
+    /// b₁, b₂ of the output (dimensionless).
+    out: [Real; 2],
 }
 
 impl LeadCoefficients {
     const UNSET: LeadCoefficients = LeadCoefficients {
         key: [Real::NAN; 3],
-        q: [[0.0; 3]; 3],
-        r: [0.0; 3],
-        o: [0.0; 3],
+        gain: [0.0; 2],
+        out: [0.0; 2],
     };
 
     /// The coefficients for step `h` (s; valid) and the nominal motor ω_n `wn` (rad/s,
     /// positive), damping `zeta`.
-    ///
-    /// F = ω_f³/(s + ω_f)³ is x' = A x + B u with A the companion matrix of (s + ω_f)³ and
-    /// B = (0, 0, ω_f³). Its trapezoidal step with u held: x⁺ = P (I + h/2 A) x + P h B u with
-    /// P = (I − h/2 A)⁻¹ (invertible for every h > 0: A's eigenvalues are −ω_f). The output is
-    /// the motor inverse applied to F's output: y + (2ζ/ω_n) ẏ + ÿ/ω_n².
     fn new(h: Real, wn: Real, zeta: Real) -> Self {
-        use nalgebra::{Matrix3, Vector3};
         let wf = LEAD_BANDWIDTH_RATIO * wn;
-        let a = Matrix3::new(
-            0.0,
-            1.0,
-            0.0,
-            0.0,
-            0.0,
-            1.0,
-            -wf * wf * wf,
-            -3.0 * wf * wf,
-            -3.0 * wf,
-        );
-        let b = Vector3::new(0.0, 0.0, wf * wf * wf);
-        let i = Matrix3::identity();
-        let p = (i - a * (0.5 * h))
-            .try_inverse()
-            .unwrap_or_else(Matrix3::zeros);
-        let q = p * (i + a * (0.5 * h));
-        let r = p * b * h;
+        let half = 0.5 * h * wf;
+        let c = half / (1.0 + half);
         LeadCoefficients {
             key: [h, wn, zeta],
-            q: core::array::from_fn(|row| core::array::from_fn(|col| q[(row, col)])),
-            r: [r[0], r[1], r[2]],
-            o: [1.0, 2.0 * zeta / wn, 1.0 / (wn * wn)],
+            gain: [2.0 * c, c],
+            out: Self::output(zeta),
         }
+    }
+
+    /// b₁, b₂ of the output for damping `zeta`: with ω_f = r ω_n they depend on neither h
+    /// nor ω_n.
+    fn output(zeta: Real) -> [Real; 2] {
+        let r = LEAD_BANDWIDTH_RATIO;
+        [2.0 * zeta * r, r * r]
     }
 }
 
 impl PartialEq for MotorLead {
     fn eq(&self, other: &Self) -> bool {
-        self.x == other.x && self.valid == other.valid
+        self.y == other.y && self.diff == other.diff && self.valid == other.valid
     }
 }
 
@@ -301,7 +307,8 @@ impl Default for MotorLead {
 impl MotorLead {
     /// A lead at rest: its first step starts it at the given command (output = command).
     pub const NEW: MotorLead = MotorLead {
-        x: [[0.0; 3]; 4],
+        y: [0.0; 4],
+        diff: [[0.0; 4]; 2],
         valid: false,
         coef: LeadCoefficients::UNSET,
     };
@@ -312,7 +319,7 @@ impl MotorLead {
     #[inline]
     pub fn modelled_speeds(&self) -> Option<[Real; 4]> {
         if self.valid {
-            Some(core::array::from_fn(|i| self.x[i][0]))
+            Some(self.y)
         } else {
             None
         }
@@ -320,7 +327,8 @@ impl MotorLead {
 
     /// Forgets the state: the next step starts at its command.
     pub fn reset(&mut self) {
-        self.x = [[0.0; 3]; 4];
+        self.y = [0.0; 4];
+        self.diff = [[0.0; 4]; 2];
         self.valid = false;
     }
 
@@ -348,38 +356,68 @@ impl MotorLead {
 
     /// L applied to `desired` (the step of [`Self::step`] before its clamps), told whether
     /// `desired` is finite.
-    #[inline]
+    #[inline(always)]
     fn lead(&mut self, p: &NominalParams, desired: [Real; 4], finite: bool, dt: Real) -> [Real; 4] {
+        let key = &self.coef.key;
+        // The usual step: a running lead, finite commands, the dt and motor of the cache (which
+        // holds only a valid dt and a usable motor; NaN compares unequal).
+        let cached = key[0] == dt && key[1] == p.motor_natural_freq && key[2] == p.motor_damping;
+        if finite && self.valid && cached {
+            self.advance(&desired);
+            return self.output(self.coef.out);
+        }
+        self.lead_uncached(p, desired, finite, dt)
+    }
+
+    /// [`Self::lead`] when the cache does not apply: a (re)start, a new dt or motor, a bad dt.
+    #[cold]
+    #[inline(never)]
+    fn lead_uncached(
+        &mut self,
+        p: &NominalParams,
+        desired: [Real; 4],
+        finite: bool,
+        dt: Real,
+    ) -> [Real; 4] {
         let wn = p.motor_natural_freq;
         let zeta = p.motor_damping;
         let usable = finite && wn.is_finite() && wn > 0.0 && zeta.is_finite();
         if !usable || !self.valid {
-            self.x = core::array::from_fn(|i| [desired[i], 0.0, 0.0]);
+            self.y = desired;
+            self.diff = [[0.0; 4]; 2];
             self.valid = usable;
             return desired;
         }
         if valid_dt(dt) {
-            let c = &mut self.coef;
-            if c.key[0] != dt || c.key[1] != wn || c.key[2] != zeta {
-                *c = LeadCoefficients::new(dt, wn, zeta);
-            }
-            let (q, r) = (c.q, c.r);
-            for (x, &u) in self.x.iter_mut().zip(&desired) {
-                let x0 = *x;
-                *x = core::array::from_fn(|k| {
-                    q[k][0] * x0[0] + q[k][1] * x0[1] + q[k][2] * x0[2] + r[k] * u
-                });
-            }
-        } else if self.coef.key[1] != wn || self.coef.key[2] != zeta {
-            // No step, but the output needs the coefficients of this motor: any valid dt.
-            self.coef = LeadCoefficients::new(1e-3, wn, zeta);
+            self.coef = LeadCoefficients::new(dt, wn, zeta);
+            self.advance(&desired);
+            self.output(self.coef.out)
+        } else {
+            // No step; the output of this motor from the state.
+            self.output(LeadCoefficients::output(zeta))
         }
-        let o = self.coef.o;
-        // L ω_d from the state at the end of the step.
-        core::array::from_fn(|i| {
-            let x = &self.x[i];
-            o[0] * x[0] + o[1] * x[1] + o[2] * x[2]
-        })
+    }
+
+    /// The trapezoidal step of the three stages with the cached gains ([`LeadCoefficients`]).
+    #[inline(always)]
+    fn advance(&mut self, u: &[Real; 4]) {
+        let [k1, c] = self.coef.gain;
+        let [d1, d2] = &mut self.diff;
+        for i in 0..4 {
+            let e1 = k1 * ((u[i] - self.y[i]) - d2[i] - d1[i]);
+            let e2 = c * (2.0 * d1[i] + e1);
+            let e3 = c * (2.0 * d2[i] + e2);
+            d1[i] += e1 - e2;
+            d2[i] += e2 - e3;
+            self.y[i] += e3;
+        }
+    }
+
+    /// L ω_d from the state at the end of the step, with the output coefficients b₁, b₂.
+    #[inline(always)]
+    fn output(&self, [b1, b2]: [Real; 2]) -> [Real; 4] {
+        let [d1, d2] = &self.diff;
+        core::array::from_fn(|i| self.y[i] + b1 * d2[i] + b2 * (d1[i] - d2[i]))
     }
 }
 
@@ -437,6 +475,58 @@ mod tests {
         for _ in 0..n {
             w[1] += h * (wn * wn * (u - w[0]) - 2.0 * p.motor_damping * wn * w[1]);
             w[0] += h * w[1];
+        }
+    }
+
+    /// The first version's step: F in companion form x = (y, ẏ, ÿ), x⁺ = Q x + R u with the
+    /// trapezoidal Q, R of its 3×3 matrix, and L u = y + (2ζ/ω_n) ẏ + ÿ/ω_n².
+    fn companion_lead(p: &NominalParams, x: &mut [Real; 3], u: Real, h: Real) -> Real {
+        use nalgebra::{Matrix3, Vector3};
+        let (wn, zeta) = (p.motor_natural_freq, p.motor_damping);
+        let wf = LEAD_BANDWIDTH_RATIO * wn;
+        let a = Matrix3::new(
+            0.0,
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+            -wf * wf * wf,
+            -3.0 * wf * wf,
+            -3.0 * wf,
+        );
+        let b = Vector3::new(0.0, 0.0, wf * wf * wf);
+        let i = Matrix3::identity();
+        let pinv = (i - a * (0.5 * h)).try_inverse().expect("invertible");
+        let next = pinv * ((i + a * (0.5 * h)) * Vector3::from(*x) + b * (h * u));
+        *x = [next[0], next[1], next[2]];
+        x[0] + 2.0 * zeta / wn * x[1] + x[2] / (wn * wn)
+    }
+
+    #[test]
+    fn the_cascade_step_is_the_companion_forms_trapezoidal_step() {
+        // GIVEN the lead and the companion-form trapezoid of the same F, started at rest at
+        // 500 rad/s WHEN both follow the same varied commands (inside the correction limit)
+        // THEN the outputs and modelled speeds agree to rounding, at 1 ms and at a coarse 20 ms.
+        let p = NominalParams::default();
+        for h in [0.001, 0.02] {
+            let mut lead = MotorLead::NEW;
+            lead.step(&p, [500.0; 4], h);
+            let mut x = [500.0, 0.0, 0.0];
+            let mut worst: Real = 0.0;
+            for k in 0..3000 {
+                let t = k as Real * h;
+                let u = 500.0
+                    + 3.0 * crate::math::sin(7.0 * t)
+                    + if k % 400 < 200 { 1.0 } else { -1.0 };
+                let led = lead.step(&p, [u; 4], h)[0];
+                let want = companion_lead(&p, &mut x, u, h);
+                worst = worst.max((led - want).abs());
+                let y = lead.modelled_speeds().expect("running")[0];
+                worst = worst.max((y - x[0]).abs());
+            }
+            let tol = if cfg!(feature = "f32") { 5e-3 } else { 1e-9 };
+            assert!(worst < tol, "h = {h}: worst difference {worst} rad/s");
         }
     }
 
