@@ -50,8 +50,14 @@ pub struct Law {
 }
 
 impl Law {
-    /// The paper's STA with the default (actuator-aware) attitude law.
+    /// The paper's STA with the default attitude law: the motor lead and the σ predictor
+    /// ([`AttitudeLaw::Predictive`]).
     pub const STA: Law = Law {
+        control: ControlLaw::Sta,
+        attitude: Some(AttitudeLaw::Predictive),
+    };
+    /// The paper's STA with the motor lead alone ([`AttitudeLaw::ActuatorAware`]).
+    pub const STA_LEAD: Law = Law {
         control: ControlLaw::Sta,
         attitude: Some(AttitudeLaw::ActuatorAware),
     };
@@ -60,31 +66,32 @@ impl Law {
         control: ControlLaw::Sta,
         attitude: Some(AttitudeLaw::Paper),
     };
-    /// The paper's STA with the predictive attitude law (the lead and the σ predictor).
-    pub const STA_PREDICTIVE: Law = Law {
-        control: ControlLaw::Sta,
-        attitude: Some(AttitudeLaw::Predictive),
-    };
     /// The PX4-style cascaded PID.
     pub const PID: Law = Law {
         control: ControlLaw::Pid,
         attitude: None,
     };
     /// Every law, in the order of `--laws`' help.
-    pub const ALL: [Law; 4] = [Law::STA, Law::STA_PAPER, Law::STA_PREDICTIVE, Law::PID];
+    pub const ALL: [Law; 4] = [Law::STA, Law::STA_LEAD, Law::STA_PAPER, Law::PID];
 
-    /// The `--laws` spelling: `sta`, `sta_paper`, `sta_predictive` or `pid`.
+    /// The `--laws` spelling: `sta`, `sta_lead`, `sta_paper` or `pid`.
     pub fn name(self) -> &'static str {
         match (self.control, self.attitude) {
             (ControlLaw::Pid, _) => "pid",
             (_, Some(AttitudeLaw::Paper)) => "sta_paper",
-            (_, Some(AttitudeLaw::Predictive)) => "sta_predictive",
+            (_, Some(AttitudeLaw::ActuatorAware)) => "sta_lead",
             _ => "sta",
         }
     }
 
-    /// The law of a `--laws` name.
+    /// The law of a `--laws` name. `sta_predictive`, its name while the predictive attitude
+    /// law was not the default, is still read as `sta`.
     pub fn from_name(name: &str) -> Option<Law> {
+        let name = if name == "sta_predictive" {
+            "sta"
+        } else {
+            name
+        };
         Law::ALL.into_iter().find(|l| l.name() == name)
     }
 }
@@ -791,10 +798,15 @@ mod tests {
         );
         let e = parse_laws("sta,lqr").unwrap_err();
         assert!(
-            e.contains("`lqr`") && e.contains("sta, sta_paper, sta_predictive, pid"),
+            e.contains("`lqr`") && e.contains("sta, sta_lead, sta_paper, pid"),
             "{e}"
         );
         assert!(parse_laws("pid,pid").unwrap_err().contains("twice"));
+        assert_eq!(parse_laws("sta_lead").unwrap(), vec![Law::STA_LEAD]);
+        assert_eq!(parse_laws("sta_predictive").unwrap(), vec![Law::STA]);
+        assert!(parse_laws("sta,sta_predictive")
+            .unwrap_err()
+            .contains("twice"));
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! Figure 8 of a run: U2 and roll over one second of the GPS-fixed hover, flown with the paper's
-//! explicit attitude law and with the scenario's own law (the actuator-aware default, or
-//! `predictive` when the scenario selects it; actuator-aware when it selects the paper's),
+//! explicit attitude law and with the scenario's own law (the predictive default, or
+//! `actuator_aware` when the scenario selects it; the default when it selects the paper's),
 //! everything else equal.
 //!
 //! The paper's law limit-cycles against the motors' lag (`supertwist chatter-predict`); the
@@ -192,8 +192,8 @@ impl HoverLawsFigure {
 impl HoverLawsFigure {
     fn law_label(&self) -> &'static str {
         match self.law {
-            AttitudeLaw::ActuatorAware => "actuator-aware (default)",
-            AttitudeLaw::Predictive => "predictive",
+            AttitudeLaw::ActuatorAware => "actuator-aware (lead only)",
+            AttitudeLaw::Predictive => "predictive (default)",
             AttitudeLaw::Paper => "paper's law",
         }
     }
@@ -276,22 +276,22 @@ mod tests {
                 });
             hi - lo
         };
-        // Peak to peak over the 1 s window: 0.114 against 0.023 N m with the third-order lead
-        // (its hover HF RMS is 6× below the paper law's).
+        // Peak to peak over the 1 s window: 0.114 N m for the paper's law; the predictive
+        // default's hover HF RMS is 100× below it.
         assert!(
-            swing(&f.paper) > 4.0 * swing(&f.own),
-            "U2 swing: paper {} N m, actuator-aware {} N m",
+            swing(&f.paper) > 10.0 * swing(&f.own),
+            "U2 swing: paper {} N m, predictive {} N m",
             swing(&f.paper),
             swing(&f.own)
         );
         let svg = chart::render_svg(&f).unwrap();
-        assert!(svg.contains("actuator-aware (default)"));
+        assert!(svg.contains("predictive (default)"));
     }
 
     #[test]
     fn the_capture_of_the_run_gives_the_window_the_flight_gives() {
         // GIVEN the default mission flown once with a capture WHEN figure 8 takes its
-        // actuator-aware window from it THEN the rows are those of flying it again, bit for bit.
+        // default law's window from it THEN the rows are those of flying it again, bit for bit.
         struct Capture(HoverCapture);
         impl LogSink for Capture {
             fn record(&mut self, row: &LogRow) -> std::io::Result<()> {
@@ -306,7 +306,7 @@ mod tests {
         let (t0, t1) = (hover + WINDOW_OFFSET_S, hover + WINDOW_OFFSET_S + WINDOW_S);
         let reused = c.0.window(t0, t1).expect("the capture covers the window");
         assert!(reused.len() > 900);
-        assert_eq!(reused, fly(&s, AttitudeLaw::ActuatorAware, t0, t1));
+        assert_eq!(reused, fly(&s, AttitudeLaw::DEFAULT, t0, t1));
         // The paper's law flown beside the run gives its window too, bit for bit.
         let paper = capture(&s, AttitudeLaw::Paper, &AtomicBool::new(false));
         let from_capture = paper.window(t0, t1).expect("the paper's capture covers it");

@@ -174,9 +174,10 @@ struct CompareCmd {
     /// Scenario file (TOML). Default: the built-in forest-fire mission.
     scenario: Option<PathBuf>,
     /// The control laws to compare, comma-separated, in order: `sta` (the paper's STA with the
-    /// default actuator-aware attitude law), `sta_paper` (the STA with the paper's explicit
-    /// attitude law, eq. 17 as printed), `sta_predictive` (the STA with the predictive attitude
-    /// law: the lead and a predictor of σ), `pid` (PX4-style cascaded PID).
+    /// default predictive attitude law: the motor lead and a predictor of σ), `sta_lead` (the
+    /// STA with the motor lead alone, `attitude_law = "actuator_aware"`), `sta_paper` (the STA
+    /// with the paper's explicit attitude law, eq. 17 as printed), `pid` (PX4-style cascaded
+    /// PID).
     #[arg(long, value_name = "LAW,..", default_value = "sta,pid",
           value_parser = supertwist_cli::compare::parse_laws)]
     laws: std::vec::Vec<supertwist_cli::compare::Law>,

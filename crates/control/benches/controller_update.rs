@@ -89,7 +89,7 @@ fn autonomous(bencher: Bencher) {
 }
 
 /// The autonomous update with the paper's explicit attitude STA (`AttitudeLaw::Paper`), against
-/// which the default actuator-aware law's cost is judged.
+/// which the default predictive law's cost is judged.
 #[divan::bench(sample_count = 200, sample_size = 1000)]
 fn autonomous_paper_attitude_law(bencher: Bencher) {
     run_config(
@@ -102,15 +102,15 @@ fn autonomous_paper_attitude_law(bencher: Bencher) {
     );
 }
 
-/// The autonomous update with the predictive attitude law (`AttitudeLaw::Predictive`: the lead
-/// and the σ predictor).
+/// The autonomous update with the motor lead alone (`AttitudeLaw::ActuatorAware`), without the
+/// default's σ predictor.
 #[divan::bench(sample_count = 200, sample_size = 1000)]
-fn autonomous_predictive_attitude_law(bencher: Bencher) {
+fn autonomous_lead_attitude_law(bencher: Bencher) {
     run_config(
         bencher,
         FlightMode::Autonomous,
         ControllerConfig {
-            attitude_law: supertwist_control::AttitudeLaw::Predictive,
+            attitude_law: supertwist_control::AttitudeLaw::ActuatorAware,
             ..ControllerConfig::default()
         },
     );

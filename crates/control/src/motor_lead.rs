@@ -53,8 +53,8 @@
 //! with this law (paper law: 152); a filter bandwidth held at 250 rad/s for slow motors met the
 //! 25/25 torque target (0.0071 N m) but failed 97 of those 200 (before the fix, when this law
 //! failed 14); a third-order Butterworth
-//! filter at 250 rad/s left more cycle at 50/50 (0.0091 N m, 2.3 rad/s). This law stays the
-//! default: the robust end of that trade.
+//! filter at 250 rad/s left more cycle at 50/50 (0.0091 N m, 2.3 rad/s). This lead stays, and
+//! the default predictive law builds on it: the robust end of that trade.
 //!
 //! # Why this candidate, and r = 5
 //! The limit cycle comes from the actuator's phase lag, so the remedy is to take the lag out of
@@ -71,13 +71,13 @@
 //! | plant ω_n / nominal ω_n (rad/s) | law | roll, pitch (°) | U2, U3 (N m) | rotor (rad/s) |
 //! |---|---|---|---|---|
 //! | 50 / 50  | paper | 0.29   | 0.050  | 7.3  |
-//! | 50 / 50  | third order, r = 5 (default) | 0.0056 | 0.0083 | 1.7 |
+//! | 50 / 50  | third order, r = 5 (the lead used) | 0.0056 | 0.0083 | 1.7 |
 //! | 50 / 50  | third order, r = 6.5 | 0.0029 | 0.0065 | 1.4 |
 //! | 50 / 50  | second order, r = 5 | 0.0025 | 0.0038 | 0.53 |
 //! | 25 / 25  | paper | 2.7    | 0.10   | 13.7 |
-//! | 25 / 25  | third order, r = 5 (default) | 0.048 | 0.020 | 3.4 |
+//! | 25 / 25  | third order, r = 5 (the lead used) | 0.048 | 0.020 | 3.4 |
 //! | 25 / 25  | second order, r = 5 | 0.0066 | 0.0088 | 1.2 |
-//! | 25 / 50  | third order, r = 5 (default) | 0.028 | 0.014 | 1.2 |
+//! | 25 / 50  | third order, r = 5 (the lead used) | 0.028 | 0.014 | 1.2 |
 //! | 25 / 50  | second order, r = 5 | 0.16   | 0.031  | 2.8 |
 //!
 //! r = 5 keeps ω_f under a quarter of the 1 kHz control rate's Nyquist frequency at the default
@@ -119,33 +119,35 @@
 //! worse on every campaign (50: 4 failures, 69 % success; 25: 26 failures) and at 25/50 (0.20°).
 //!
 //! Measured (hover HF RMS, largest of roll/pitch, of U2/U3, of the rotors; campaign: `supertwist
-//! compare scenarios/forest_fire_campaign.toml --laws sta,sta_predictive --runs 200`, and the same
-//! with `[vehicle]` and `[controller.nominal]` `motor_natural_freq = 25.0` appended; a failure is
-//! a crash or flyaway, success as in compare_runs.csv):
+//! compare scenarios/forest_fire_campaign.toml --laws sta,sta_lead,sta_paper --runs 200`, and
+//! `supertwist campaign` on that file with `[controller] attitude_law` and `[vehicle]` and
+//! `[controller.nominal]` `motor_natural_freq = 25.0` appended; a failure is a crash or flyaway,
+//! success as in compare_runs.csv; with the landing tilt limit of [`crate::Limits`]):
 //!
 //! | law | 50/50 roll (°), U2/U3 (N m), rotor (rad/s) | 25/25 roll, U2/U3 | 25/50 roll, U2/U3 | campaign 50: failed, success | campaign 25: failed, success |
 //! |---|---|---|---|---|---|
-//! | actuator_aware (default) | 0.0055, 0.0083, 1.68 | 0.048, 0.020 | 0.028, 0.014 | 0, 72.5 % | 16, 65 % |
-//! | predictive | 0.0025, 0.0005, 0.003 | 0.0029, 0.0005 | 0.0036, 0.0005 | 2, 80 % | 8, 76.5 % |
+//! | paper | 0.29, 0.051, 7.3 | 2.7, 0.10 | — | 0, 70.5 % | 152 (before the landing limit) |
+//! | actuator_aware | 0.0055, 0.0083, 1.68 | 0.048, 0.020 | 0.028, 0.014 | 0, 72.5 % | 14, 65.5 % |
+//! | predictive (default) | 0.0025, 0.0005, 0.003 | 0.0029, 0.0005 | 0.0036, 0.0005 | 0, 81 % | 1, 79 % |
 //!
-//! Away from the nominal (same hover, roll °, U2/U3 N m, rotor rad/s; default → predictive):
-//! motors faster than the nominal, 100/50: 0.011, 0.017, 8.9 → 0.0021, 0.0005, 0.003; 50/25:
-//! 0.061, 0.033, 10.5 → 0.0025, 0.0005, 0.003; slower, 35/50: 0.0057, 0.0078, 0.91 → 0.0029,
-//! 0.0005, 0.003. An ideal actuator, 1000/50, is over-led by both (rotors 39 and 38 rad/s): fly
-//! the paper's law there (# Limits). With sensor noise (`scenarios/forest_fire_sensors.toml`)
-//! the hover's roll/pitch is set by the estimate's noise (0.13° and 0.135°), U2/U3 0.017 → 0.012
-//! N m, rotors 3.0 → 1.9 rad/s.
+//! Away from the nominal (same hover, roll °, U2/U3 N m, rotor rad/s; actuator_aware →
+//! predictive): motors faster than the nominal, 100/50: 0.011, 0.017, 8.9 → 0.0021, 0.0005,
+//! 0.003; 50/25: 0.061, 0.033, 10.5 → 0.0025, 0.0005, 0.003; slower, 35/50: 0.0057, 0.0078,
+//! 0.91 → 0.0029, 0.0005, 0.003. An ideal actuator, 1000/50, is over-led by both (rotors 39 and
+//! 38 rad/s): fly the paper's law there (# Limits). With sensor noise
+//! (`scenarios/forest_fire_sensors.toml`) the hover's roll/pitch is set by the estimate's noise
+//! (0.13° and 0.135°), U2/U3 0.017 → 0.012 N m, rotors 3.0 → 1.9 rad/s.
 //!
 //! The predictive law meets every hover target of issue 10 (the 50/50 and 25/25 torques and
-//! rotors that no lead met), the tracking RMSE at 25/25 is 0.005 m, and it fails fewer runs of
-//! the 25 rad/s campaign. It is not the default because the 50 rad/s campaign, with none
-//! failed for the default, has 2: runs 104 and 110, touchdowns at 1.04 and 1.02 m/s against
-//! the 1.00 m/s limit, in the final landing with 0.3–0.7 m/s of horizontal speed left from the
-//! approach; the default touches down in run 110 at 0.96 m/s. They are the edge of a landing
-//! that already fails the campaign's success in a quarter of the runs, not a loss of control,
-//! but a regression against that criterion all the same. The campaign counts also move by ±2
-//! under rounding-level changes of the law (the same predictor written with one division in
-//! place of two: 25 rad/s campaign 6 then 8 failures).
+//! rotors that no lead met), and the tracking RMSE at 25/25 is 0.005 m. Before the landing tilt
+//! limit it failed 2 runs of the 50 rad/s campaign (104 and 110: touchdowns at 1.04 and 1.02 m/s
+//! against the 1.00 m/s limit): at 0.2 m a 10 Hz fix stepped the held-fix estimate, the
+//! position STA asked for 33° of roll and the vehicle touched down tilted by 24° and sliding at
+//! 0.7 m/s, with either law. With the tilt held to 12° while landing (PX4's
+//! `MPC_TILTMAX_LND`) both touch down at 0.7 m/s. The campaign counts move by a few runs under
+//! rounding-level changes of a law (the lead stepped in another state basis moved the
+//! actuator-aware law's 25 rad/s failures from 8 to 14 and the predictive law's from 2 to 1),
+//! so read them as the robust ordering paper ≪ actuator_aware < predictive, not to the run.
 //!
 //! # Limits
 //! A motor much *faster* than the nominal is over-led. Set the nominal to the motors' measured
@@ -163,10 +165,13 @@
 //! commands) was tried and is worse.
 //!
 //! # The default
-//! [`AttitudeLaw::ActuatorAware`] is the default: it is what makes the paper's claim of
-//! chattering-free control hold with these motors. `attitude_law = "predictive"` flies the
-//! predictor on top of it (# The predictor), which meets issue 10's hover targets. `attitude_law = "paper"` flies eq. (17) as
-//! printed, limit cycle included (`supertwist chatter-predict` predicts it).
+//! [`AttitudeLaw::Predictive`] is the default: with it the paper's claim of chattering-free
+//! control holds with these motors, it is the most robust of the three on both campaigns, and
+//! its switches are smoother (the default mission's largest ΔU2 at a switch 0.0047 N m, against
+//! 0.010 with the lead alone). It costs 9 % more instructions per update than the paper's law
+//! (callgrind, `controller_update::autonomous`: 2,355 against 2,154; the lead alone 2,280).
+//! `attitude_law = "actuator_aware"` flies the lead alone; `attitude_law = "paper"` flies eq.
+//! (17) as printed, limit cycle included (`supertwist chatter-predict` predicts it).
 
 use crate::{math::valid_dt, params::NominalParams, Real};
 
@@ -183,7 +188,7 @@ pub const LEAD_CORRECTION_LIMIT: Real = 40.0;
 
 /// Which attitude law the stack runs (`[controller] attitude_law` in a scenario).
 ///
-/// The default is [`AttitudeLaw::ActuatorAware`] (module docs, # The default). It inverts the
+/// The default is [`AttitudeLaw::Predictive`] (module docs, # The default). It inverts the
 /// nominal motor model it is given: a motor much faster than that model is over-led (an ideal
 /// actuator is the extreme), so fly [`AttitudeLaw::Paper`] on motors that are not characterised.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -197,17 +202,18 @@ pub enum AttitudeLaw {
     /// are.
     Paper,
     /// The same STA, with the rotor commands passed through the inversion of the nominal motor
-    /// model ([`MotorLead`], module docs). The default.
-    #[default]
+    /// model ([`MotorLead`], module docs).
     ActuatorAware,
     /// [`AttitudeLaw::ActuatorAware`]'s lead, and the attitude STA fed the σ of an actuator
-    /// without the lead's residual lag ([`TorquePredictor`], module docs, # The predictor).
+    /// without the lead's residual lag ([`TorquePredictor`], module docs, # The predictor). The
+    /// default.
+    #[default]
     Predictive,
 }
 
 impl AttitudeLaw {
-    /// The default law (the [`Default`]): [`AttitudeLaw::ActuatorAware`].
-    pub const DEFAULT: AttitudeLaw = AttitudeLaw::ActuatorAware;
+    /// The default law (the [`Default`]): [`AttitudeLaw::Predictive`].
+    pub const DEFAULT: AttitudeLaw = AttitudeLaw::Predictive;
 
     /// The scenario spelling: `paper`, `actuator_aware` or `predictive`.
     pub const fn name(self) -> &'static str {

@@ -49,10 +49,12 @@ pub struct NominalParams {
     pub drag_accel_coeff: [Real; 3],
     /// Natural frequency ω_n of the nominal second-order motor response from commanded to
     /// actual rotor speed, rad/s. Default 50 rad/s, the plant's documented default
-    /// (`supertwist-model`'s `motor_natural_freq`). Used by [`AttitudeLaw::ActuatorAware`] only.
+    /// (`supertwist-model`'s `motor_natural_freq`). Used by [`AttitudeLaw::ActuatorAware`] and
+    /// [`AttitudeLaw::Predictive`] (the default).
     pub motor_natural_freq: Real,
     /// Damping ratio ζ of the nominal motor response, dimensionless. Default 1 (critically
-    /// damped), the plant's documented default. Used by [`AttitudeLaw::ActuatorAware`] only.
+    /// damped), the plant's documented default. Used by [`AttitudeLaw::ActuatorAware`] and
+    /// [`AttitudeLaw::Predictive`].
     pub motor_damping: Real,
 }
 
@@ -208,7 +210,8 @@ pub struct ControllerConfig {
     /// Limits.
     pub limits: Limits,
     /// Which attitude law runs: the paper's explicit STA, or the STA with the nominal motor
-    /// model taken into account (`attitude_law = "paper" | "actuator_aware"`).
+    /// model taken into account (`attitude_law = "predictive"`, the default, `"actuator_aware"`
+    /// or `"paper"`).
     pub attitude_law: AttitudeLaw,
     /// Which control law the stack runs: the paper's super-twisting laws, the default, or the
     /// PX4-style cascaded PID (`law = "sta" | "pid"`).

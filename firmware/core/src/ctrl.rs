@@ -90,10 +90,10 @@ pub fn controller_config(v: &[f32; supertwist_pil_proto::CONFIG_FLOATS]) -> Cont
     l.land_tilt_max_rad = v[ci::LAND_TILT];
     cfg.attitude_law = if v[ci::ATTITUDE_LAW] == 0.0 {
         AttitudeLaw::Paper
-    } else if v[ci::ATTITUDE_LAW] == 2.0 {
-        AttitudeLaw::Predictive
-    } else {
+    } else if v[ci::ATTITUDE_LAW] == 1.0 {
         AttitudeLaw::ActuatorAware
+    } else {
+        AttitudeLaw::Predictive
     };
     cfg.vehicle.motor_natural_freq = v[ci::MOTOR];
     cfg.vehicle.motor_damping = v[ci::MOTOR + 1];

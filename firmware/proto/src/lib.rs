@@ -185,10 +185,11 @@ pub mod config_index {
     pub const LIMITS: usize = 44;
     /// `limits.rtl_return_alt_m`.
     pub const RTL_RETURN_ALT: usize = 55;
-    /// `attitude_law`: 0 paper, 1 actuator aware, 2 predictive.
+    /// `attitude_law`: 0 paper, 1 actuator aware, 2 predictive (the default; any other value
+    /// reads as it).
     pub const ATTITUDE_LAW: usize = 56;
     /// `vehicle.motor_natural_freq`, `vehicle.motor_damping` (the nominal motor model of the
-    /// actuator-aware law; 2 values).
+    /// predictive and actuator-aware laws; 2 values).
     pub const MOTOR: usize = 57;
     /// `limits.land_tilt_max_rad`.
     pub const LAND_TILT: usize = 59;
