@@ -126,7 +126,7 @@
 //!
 //! | law | 50/50 roll (°), U2/U3 (N m), rotor (rad/s) | 25/25 roll, U2/U3 | 25/50 roll, U2/U3 | campaign 50: failed, success | campaign 25: failed, success |
 //! |---|---|---|---|---|---|
-//! | paper | 0.29, 0.051, 7.3 | 2.7, 0.10 | — | 0, 70.5 % | 152 (before the landing limit) |
+//! | paper | 0.29, 0.051, 7.3 | 2.7, 0.10 | — | 0, 70.5 % | 147, 8.5 % |
 //! | actuator_aware | 0.0055, 0.0083, 1.68 | 0.048, 0.020 | 0.028, 0.014 | 0, 72.5 % | 14, 65.5 % |
 //! | predictive (default) | 0.0025, 0.0005, 0.003 | 0.0029, 0.0005 | 0.0036, 0.0005 | 0, 81 % | 1, 79 % |
 //!
@@ -144,7 +144,9 @@
 //! against the 1.00 m/s limit): at 0.2 m a 10 Hz fix stepped the held-fix estimate, the
 //! position STA asked for 33° of roll and the vehicle touched down tilted by 24° and sliding at
 //! 0.7 m/s, with either law. With the tilt held to 12° while landing (PX4's
-//! `MPC_TILTMAX_LND`) both touch down at 0.7 m/s. The campaign counts move by a few runs under
+//! `MPC_TILTMAX_LND`) both touch down at 0.7 m/s; the default limit is 20°
+//! ([`crate::Limits::land_tilt_max_rad`]), which keeps that and holds the landing point in the
+//! final descent's wind. The campaign counts move by a few runs under
 //! rounding-level changes of a law (the lead stepped in another state basis moved the
 //! actuator-aware law's 25 rad/s failures from 8 to 14 and the predictive law's from 2 to 1),
 //! so read them as the robust ordering paper ≪ actuator_aware < predictive, not to the run.

@@ -149,9 +149,15 @@ pub struct Limits {
     pub takeoff_speed_mps: Real,
     /// Descent speed of a land item, m/s.
     pub land_speed_mps: Real,
-    /// Largest tilt reference while a land item or a return-to-launch descends, rad. Default 12°
-    /// as PX4's `MPC_TILTMAX_LND`; at most [`Self::tilt_max_rad`] applies. See
-    /// [`crate::Setpoint::landing`].
+    /// Largest tilt reference while a land item or a return-to-launch descends, rad; at most
+    /// [`Self::tilt_max_rad`] applies. See [`crate::Setpoint::landing`]. PX4's `MPC_TILTMAX_LND`
+    /// (12° by default) under its own name. Documented choice: 20°, measured on
+    /// `supertwist campaign scenarios/forest_fire_campaign.toml --runs 1000`, whose final descent
+    /// flies in the paper's 3 m/s wind interval plus up to 2 m/s of steady wind, gusts and
+    /// turbulence: without the limit (35°) 4 runs touched down above 1 m/s, tilted by up to 24°
+    /// after a GPS fix stepped the estimate near the ground; at 12° 2 did, blown off the landing
+    /// point by a wind that 12° of tilt cannot hold and sliding back as they touched down; at
+    /// 20°, none (with either attitude law that uses the lead).
     pub land_tilt_max_rad: Real,
     /// Default waypoint acceptance radius, m. Default 0.3 m.
     pub acceptance_radius_m: Real,
@@ -185,7 +191,7 @@ impl Limits {
             accel_max_mps2: 1.5,
             takeoff_speed_mps: 1.0,
             land_speed_mps: 0.7,
-            land_tilt_max_rad: 12.0 * crate::math::PI / 180.0,
+            land_tilt_max_rad: 20.0 * crate::math::PI / 180.0,
             acceptance_radius_m: 0.3,
             min_tilt_cos: 0.25,
             rtl_return_alt_m: 10.0,

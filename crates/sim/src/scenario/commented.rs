@@ -93,7 +93,7 @@ pub(crate) const COMMENTS: &[(&str, &str)] = &[
     ("controller.limits.takeoff_speed_mps", "Climb speed of take-off items, m/s"),
     ("controller.limits.land_speed_mps", "Descent speed of land items, m/s"),
     ("controller.limits.acceptance_radius_m", "Default waypoint acceptance radius, m"),
-    ("controller.limits.land_tilt_max_rad", "Largest roll/pitch reference while a landing descends, rad (12°, PX4 MPC_TILTMAX_LND)"),
+    ("controller.limits.land_tilt_max_rad", "Largest roll/pitch reference while a landing descends, rad (20°; PX4 MPC_TILTMAX_LND, 12° there)"),
     ("controller.limits.rtl_return_alt_m", "Return altitude of a return to launch, m above home: a lower vehicle climbs to it first (PX4 RTL_RETURN_ALT; 0: no climb)"),
     ("controller.limits.min_tilt_cos", "Smallest cos φ cos θ the thrust laws divide by"),
     // [sim]
