@@ -1,6 +1,6 @@
-//! The predictive attitude law (`[controller] attitude_law = "predictive"`: the actuator-aware
-//! law's motor lead, and the attitude STA fed σ − p, p the integral of the torque the nominal
-//! model's rotor speeds have not delivered yet) meets issue 10's hover targets on the
+//! The predictive attitude law (`[controller] attitude_law = "predictive"`, the default: the
+//! actuator-aware law's motor lead, and the attitude STA fed σ − p, p the integral of the torque
+//! the nominal model's rotor speeds have not delivered yet) meets issue 10's hover targets on the
 //! forest-fire mission's GPS-fixed hover (`metrics.chattering.hover`):
 //! - ω_n = 50 rad/s (plant and nominal): roll and pitch HF RMS ≤ 0.02°, U2 and U3 ≤ 0.005 N m,
 //!   every rotor ≤ 1 rad/s (measured: 0.0025°, 0.0005 N m, 0.002 rad/s);
@@ -22,6 +22,15 @@ use supertwist_sim::RunResult;
 /// `nominal` (rad/s).
 fn fly(plant: f64, nominal: f64) -> RunResult {
     hover_chattering::fly(plant, nominal, AttitudeLaw::Predictive)
+}
+
+#[test]
+fn the_default_mission_flies_the_predictive_law() {
+    assert_eq!(AttitudeLaw::default(), AttitudeLaw::Predictive);
+    let s = supertwist_sim::Scenario::forest_fire();
+    assert_eq!(s.controller.attitude_law, AttitudeLaw::Predictive);
+    assert_eq!(s.vehicle.motor_natural_freq, 50.0);
+    assert_eq!(s.controller.vehicle.motor_natural_freq, 50.0);
 }
 
 #[test]
