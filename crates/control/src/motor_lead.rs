@@ -153,10 +153,15 @@
 //!
 //! # Limits
 //! A motor much *faster* than the nominal is over-led. Set the nominal to the motors' measured
-//! response, or fly [`AttitudeLaw::Paper`] on a vehicle whose motors are not characterised.
-//! ω_f must also stay well below the control rate's Nyquist frequency π/h (3142 rad/s at 1 ms):
-//! for motors much faster than 100 rad/s fly [`AttitudeLaw::Paper`], whose residual cycle is
-//! then small anyway (0.002° at 1000 rad/s).
+//! response, or fly [`AttitudeLaw::Paper`] on a vehicle whose motors are not characterised
+//! (1000 rad/s motors under the default 50 rad/s nominal: rotor ripple 38 rad/s).
+//! ω_f must also stay well below the control rate's Nyquist frequency π/h (3142 rad/s at 1 ms).
+//! Measured on the hover with matched plant and nominal (largest rotor HF RMS, predictive
+//! against paper): 150 rad/s 0.013 against 1.2; 200: 0.035, 0.96; 300: 0.19, 0.76; 400: 0.80,
+//! 0.78; 500: 3.4, 0.82; 700: 12, 0.70; 1000: 43, 0.53. So beyond ω_f h =
+//! [`LEAD_MAX_BANDWIDTH_STEP`] (nominal ω_n > 400 rad/s at 1 ms) the lead switches itself off
+//! and the lead-using laws fly the paper's law, whose residual cycle is small there (0.002° at
+//! 1000 rad/s).
 //!
 //! A large command step moves the lead's output far beyond the step. Unbounded, that put
 //! aggressive manoeuvres against the rotor limits, past the mixer's priority (the clamp after
@@ -182,6 +187,15 @@ use crate::{math::valid_dt, params::NominalParams, Real};
 /// 250 rad/s at the default ω_n = 50 rad/s, under a quarter of the 1 kHz control rate's Nyquist
 /// frequency (π/h = 3142 rad/s), so the trapezoidal filter's frequency warping stays small.
 pub const LEAD_BANDWIDTH_RATIO: Real = 5.0;
+
+/// Largest ω_f · dt (dimensionless) at which the lead runs: beyond it the lead passes the
+/// commands through and the predictor stays at zero, so both lead-using laws fly the paper's
+/// law. Documented choice: 2, i.e. nominal motors up to ω_n = 400 rad/s at a 1 ms step
+/// (module docs, # Limits): matched motors of 300 rad/s hover with 0.19 rad/s of rotor ripple
+/// through the lead against 0.76 with the paper's law, 400 rad/s about even (0.80 against
+/// 0.78), 500 rad/s worse (3.4 against 0.82), 1000 rad/s far worse (43 against 0.53): ω_f
+/// then nears the Nyquist frequency π/dt, where the trapezoidal filter's warping is large.
+pub const LEAD_MAX_BANDWIDTH_STEP: Real = 2.0;
 
 /// Largest correction L ω_d − ω_d the lead adds to a rotor-speed command, rad/s. Documented
 /// choice (module docs, # Limits): 4× the ±10 rad/s rotor swing of the limit cycle it removes
@@ -389,7 +403,9 @@ impl MotorLead {
     ) -> [Real; 4] {
         let wn = p.motor_natural_freq;
         let zeta = p.motor_damping;
-        let usable = finite && wn.is_finite() && wn > 0.0 && zeta.is_finite();
+        // A motor too fast for the step (ω_f dt beyond LEAD_MAX_BANDWIDTH_STEP): no lead.
+        let too_fast = valid_dt(dt) && LEAD_BANDWIDTH_RATIO * wn * dt > LEAD_MAX_BANDWIDTH_STEP;
+        let usable = finite && wn.is_finite() && wn > 0.0 && zeta.is_finite() && !too_fast;
         if !usable || !self.valid {
             self.y = desired;
             self.diff = [[0.0; 4]; 2];

@@ -801,6 +801,45 @@ mod tests {
     }
 
     #[test]
+    fn motors_too_fast_for_the_lead_fly_the_papers_law() {
+        // GIVEN a nominal motor of 1000 rad/s (ω_f dt = 5 at 1 ms, beyond the lead's limit)
+        // WHEN the lead-using laws and the paper's law fly the same varied inputs THEN their
+        // rotor commands are the same, bit for bit; at the default 50 rad/s they are not.
+        for (wn, same) in [(1000.0, true), (50.0, false)] {
+            let mut base = ControllerConfig::default();
+            base.vehicle.motor_natural_freq = wn;
+            let mut stacks = [
+                AttitudeLaw::Paper,
+                AttitudeLaw::ActuatorAware,
+                AttitudeLaw::Predictive,
+            ]
+            .map(|law| {
+                let cfg = ControllerConfig {
+                    attitude_law: law,
+                    ..base
+                };
+                let mut stack = ControlStack::new();
+                stack.configure(&cfg);
+                (cfg, stack)
+            });
+            let mut differs = false;
+            for k in 0..300 {
+                let t = k as Real * 0.001;
+                let est = Estimate {
+                    euler: Vec3::new(0.02 * crate::math::sin(9.0 * t), -0.01, 0.0),
+                    ..Estimate::default()
+                };
+                let sp = Setpoint::level(0.1);
+                let out = stacks
+                    .each_mut()
+                    .map(|(cfg, s)| s.update(cfg, &est, &sp, 0.001).rotor_speed_cmd);
+                differs |= out[1] != out[0] || out[2] != out[0];
+            }
+            assert_eq!(!differs, same, "ω_n = {wn}");
+        }
+    }
+
+    #[test]
     fn a_landing_position_setpoint_tilts_at_most_the_land_tilt_limit() {
         // 3 m south of the reference at hover height, moving away at 3 m/s: the position STA asks for more than either
         // limit. Landing, the largest roll/pitch reference is MPC_TILTMAX_LND; otherwise the
