@@ -424,6 +424,12 @@ impl Checker {
         let ok = v.is_finite() && v >= 0.0;
         self.check(ok, field, index, v, Expected::NonNegative(unit))
     }
+    /// A tilt angle in (0, 1.5) rad.
+    fn tilt(&self, field: &'static str, t: Real) -> Result<(), ConfigError> {
+        let ok = t.is_finite() && t > 0.0 && t < 1.5;
+        let expected = Expected::Range("a number in (0, 1.5) rad (below 86°)");
+        self.check(ok, field, None, t, expected)
+    }
 }
 
 impl NominalParams {
@@ -492,18 +498,11 @@ impl Gains {
 }
 
 impl Limits {
-    /// Checks every limit: tilt and land tilt in (0, 1.5) rad, rates and speeds > 0, deadzone in [0, 0.5),
-    /// `min_tilt_cos` in (0, 1].
+    /// Checks every limit: tilt and land tilt in (0, 1.5) rad, rates and speeds > 0, deadzone in
+    /// [0, 0.5), `min_tilt_cos` in (0, 1].
     pub fn validate(&self) -> Result<(), ConfigError> {
         let c = Checker { section: "limits" };
-        let t = self.tilt_max_rad;
-        c.check(
-            t.is_finite() && t > 0.0 && t < 1.5,
-            "tilt_max_rad",
-            None,
-            t,
-            Expected::Range("a number in (0, 1.5) rad (below 86°)"),
-        )?;
+        c.tilt("tilt_max_rad", self.tilt_max_rad)?;
         c.positive("yaw_rate_max_rads", None, self.yaw_rate_max_rads, "rad/s")?;
         c.positive("climb_rate_max_mps", None, self.climb_rate_max_mps, "m/s")?;
         c.positive(
@@ -524,14 +523,7 @@ impl Limits {
         c.positive("accel_max_mps2", None, self.accel_max_mps2, "m/s²")?;
         c.positive("takeoff_speed_mps", None, self.takeoff_speed_mps, "m/s")?;
         c.positive("land_speed_mps", None, self.land_speed_mps, "m/s")?;
-        let t = self.land_tilt_max_rad;
-        c.check(
-            t.is_finite() && t > 0.0 && t < 1.5,
-            "land_tilt_max_rad",
-            None,
-            t,
-            Expected::Range("a number in (0, 1.5) rad (below 86°)"),
-        )?;
+        c.tilt("land_tilt_max_rad", self.land_tilt_max_rad)?;
         c.positive("acceptance_radius_m", None, self.acceptance_radius_m, "m")?;
         c.non_negative("rtl_return_alt_m", None, self.rtl_return_alt_m, "m")?;
         let m = self.min_tilt_cos;
@@ -587,6 +579,22 @@ mod tests {
             s.as_str(),
             "`gains.lambda[3]` = -2 is out of range: expected a finite number > 0"
         );
+    }
+
+    #[test]
+    fn both_tilt_limits_are_checked_by_name() {
+        for (land, tilt) in [(1.6, 0.6), (0.0, 0.6), (0.3, Real::NAN)] {
+            let mut c = ControllerConfig::default();
+            c.limits.land_tilt_max_rad = land;
+            c.limits.tilt_max_rad = tilt;
+            let e = c.validate().unwrap_err();
+            let field = if tilt.is_nan() {
+                "tilt_max_rad"
+            } else {
+                "land_tilt_max_rad"
+            };
+            assert_eq!((e.section, e.field), ("limits", field));
+        }
     }
 
     #[test]
