@@ -11,8 +11,10 @@
 //! 25 rad/s. The second-order lead met those (0.0038 N m, 0.53 rad/s; 0.0087 N m) but flew away
 //! or crashed in 11 of 200 runs of the sensor-noise campaign
 //! (`scenarios/forest_fire_campaign.toml`), against 1 with the paper's law; the third-order lead
-//! that is the default now has none, and gives 0.0083 N m, 1.7 rad/s and 0.020 N m here
-//! (`crates/control/src/motor_lead.rs`, # Why third order). These bounds hold what it does.
+//! used now has none, and gives 0.0083 N m, 1.7 rad/s and 0.020 N m here
+//! (`crates/control/src/motor_lead.rs`, # Why third order). These bounds hold what it does. The
+//! default predictive law adds a σ predictor to this lead and meets the issue's targets
+//! (`predictive_attitude_law_meets_the_issue_10_hover_targets.rs`).
 
 mod hover_chattering;
 
