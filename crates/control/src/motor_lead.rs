@@ -531,9 +531,10 @@ mod tests {
     fn the_cascade_step_is_the_companion_forms_trapezoidal_step() {
         // GIVEN the lead and the companion-form trapezoid of the same F, started at rest at
         // 500 rad/s WHEN both follow the same varied commands (inside the correction limit)
-        // THEN the outputs and modelled speeds agree to rounding, at 1 ms and at a coarse 20 ms.
+        // THEN the outputs and modelled speeds agree to rounding, at 1 ms and at a coarse 6 ms
+        // (ω_f dt = 1.5, within LEAD_MAX_BANDWIDTH_STEP).
         let p = NominalParams::default();
-        for h in [0.001, 0.02] {
+        for h in [0.001, 0.006] {
             let mut lead = MotorLead::NEW;
             lead.step(&p, [500.0; 4], h);
             let mut x = [500.0, 0.0, 0.0];
