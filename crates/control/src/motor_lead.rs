@@ -269,9 +269,10 @@ pub struct MotorLead {
 /// This is the trapezoidal step of the whole cascade (each stage's implicit equation only
 /// involves the one before it), so in exact arithmetic it is the same step as that of F's
 /// companion form in (y, ẏ, ÿ), which the first version ran with a 3×3 matrix: the trapezoidal
-/// rule commutes with a linear change of state. It takes 13 operations per rotor in place of 21.
-/// The output is the motor inverse applied to y: y + (2ζ/ω_n) ẏ + ÿ/ω_n², with ẏ = ω_f d₂ and
-/// ÿ = ω_f² (d₁ − d₂), so L u = y + b₁ d₂ + b₂ (d₁ − d₂), b₁ = 2ζ ω_f/ω_n = 2ζr,
+/// rule commutes with a linear change of state. It takes 15 arithmetic operations per rotor
+/// (and 5 for the output), where the matrix step took 21. The output is the motor inverse
+/// applied to y: y + (2ζ/ω_n) ẏ + ÿ/ω_n², with ẏ = ω_f d₂ and ÿ = ω_f² (d₁ − d₂), so
+/// L u = y + b₁ d₂ + b₂ (d₁ − d₂), b₁ = 2ζ ω_f/ω_n = 2ζr,
 /// b₂ = (ω_f/ω_n)² = r². Keeping the differences, not x₁, x₂, x₃, matters in f32: increments
 /// below half an ulp of x ≈ 500 rad/s would stall each stage a few 10⁻⁵ rad/s short of the one
 /// before it, an offset the output multiplies by r² = 25; the differences settle at 0.
