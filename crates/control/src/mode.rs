@@ -72,9 +72,9 @@ impl fmt::Display for FlightMode {
 /// What a mode needs to run (PX4's `kRequiredInputs`, ArduPilot's `requires_GPS()`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Requirements {
-    /// A horizontal position fix ([`Estimate::position_valid`]).
+    /// A horizontal position fix ([`crate::Estimate::position_valid`]).
     pub position_fix: bool,
-    /// An altitude estimate ([`Estimate::altitude_valid`]).
+    /// An altitude estimate ([`crate::Estimate::altitude_valid`]).
     pub altitude_estimate: bool,
     /// A loaded, non-empty mission.
     pub mission: bool,
