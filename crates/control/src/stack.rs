@@ -283,14 +283,8 @@ impl ControlStack {
     pub const UNCONFIGURED: ControlStack = ControlStack {
         sta: [SuperTwisting::new(0.0, 0.0, 0.0, Switching::Sign); 6],
         mixer: Mixer::new(&crate::NominalParams::DEFAULT),
-        tilt: position::TiltLimit {
-            limit: 0.0,
-            sin_limit: 0.0,
-        },
-        land_tilt: position::TiltLimit {
-            limit: 0.0,
-            sin_limit: 0.0,
-        },
+        tilt: position::TiltLimit::NONE,
+        land_tilt: position::TiltLimit::NONE,
         ref_rate: RefRate {
             prev: [0.0; 2],
             rate: [0.0; 2],
@@ -841,9 +835,9 @@ mod tests {
 
     #[test]
     fn a_landing_position_setpoint_tilts_at_most_the_land_tilt_limit() {
-        // 3 m south of the reference at hover height, moving away at 3 m/s: the position STA asks for more than either
-        // limit. Landing, the largest roll/pitch reference is MPC_TILTMAX_LND; otherwise the
-        // tilt limit.
+        // 3 m south of the reference at hover height, moving away at 3 m/s: the position STA
+        // asks for more than either limit. Landing, the largest roll/pitch reference is
+        // MPC_TILTMAX_LND; otherwise the tilt limit.
         let mut cfg = ControllerConfig::default();
         for law in [ControlLaw::Sta, ControlLaw::Pid] {
             cfg.law = law;

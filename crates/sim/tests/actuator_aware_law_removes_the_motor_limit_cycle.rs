@@ -18,22 +18,19 @@
 
 mod hover_chattering;
 
-use hover_chattering::{fly, hover, roll_pitch, torque, DEG};
+use hover_chattering::{
+    assert_roll_pitch_within, assert_rotors_within, assert_torque_within, assert_tracking_within,
+    fly, hover, roll_pitch, torque,
+};
 use supertwist_control::AttitudeLaw as AttitudeLawSetting;
 
 #[test]
 fn default_motors_hover_without_chattering() {
     let r = fly(50.0, 50.0, AttitudeLawSetting::ActuatorAware);
     let h = hover(&r);
-    assert!(
-        roll_pitch(h) <= 0.02 * DEG,
-        "roll/pitch {} rad",
-        roll_pitch(h)
-    );
-    assert!(torque(h) <= 0.01, "U2/U3 {} N m", torque(h));
-    for (i, &w) in h.rotor_speed_hf_rms_rads.iter().enumerate() {
-        assert!(w <= 2.0, "rotor {} HF RMS {w} rad/s", i + 1);
-    }
+    assert_roll_pitch_within(h, 0.02);
+    assert_torque_within(h, 0.01);
+    assert_rotors_within(h, 2.0);
     let paper = fly(50.0, 50.0, AttitudeLawSetting::Paper);
     let p = hover(&paper);
     assert!(
@@ -54,26 +51,14 @@ fn default_motors_hover_without_chattering() {
 fn slow_motors_with_a_matching_nominal_hover_without_chattering() {
     let r = fly(25.0, 25.0, AttitudeLawSetting::ActuatorAware);
     let h = hover(&r);
-    assert!(
-        roll_pitch(h) <= 0.1 * DEG,
-        "roll/pitch {} rad",
-        roll_pitch(h)
-    );
-    assert!(torque(h) <= 0.025, "U2/U3 {} N m", torque(h));
-    let rmse = r
-        .metrics
-        .autonomous_tracking_rmse_m
-        .expect("autonomous rows");
-    assert!(rmse <= 0.05, "tracking RMSE {rmse} m");
+    assert_roll_pitch_within(h, 0.1);
+    assert_torque_within(h, 0.025);
+    assert_tracking_within(&r, 0.05);
 }
 
 #[test]
 fn slow_motors_with_a_twice_too_fast_nominal_stay_within_a_third_of_a_degree() {
     let r = fly(25.0, 50.0, AttitudeLawSetting::ActuatorAware);
     let h = hover(&r);
-    assert!(
-        roll_pitch(h) <= 0.3 * DEG,
-        "roll/pitch {} rad",
-        roll_pitch(h)
-    );
+    assert_roll_pitch_within(h, 0.3);
 }

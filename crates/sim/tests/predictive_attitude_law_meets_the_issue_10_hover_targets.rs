@@ -14,7 +14,10 @@
 
 mod hover_chattering;
 
-use hover_chattering::{hover, roll_pitch, torque, DEG};
+use hover_chattering::{
+    assert_roll_pitch_within, assert_rotors_within, assert_torque_within, assert_tracking_within,
+    hover,
+};
 use supertwist_control::AttitudeLaw;
 use supertwist_sim::RunResult;
 
@@ -37,41 +40,23 @@ fn the_default_mission_flies_the_predictive_law() {
 fn default_motors_meet_the_hover_targets() {
     let r = fly(50.0, 50.0);
     let h = hover(&r);
-    assert!(
-        roll_pitch(h) <= 0.02 * DEG,
-        "roll/pitch {} rad",
-        roll_pitch(h)
-    );
-    assert!(torque(h) <= 0.005, "U2/U3 {} N m", torque(h));
-    for (i, &w) in h.rotor_speed_hf_rms_rads.iter().enumerate() {
-        assert!(w <= 1.0, "rotor {} HF RMS {w} rad/s", i + 1);
-    }
+    assert_roll_pitch_within(h, 0.02);
+    assert_torque_within(h, 0.005);
+    assert_rotors_within(h, 1.0);
 }
 
 #[test]
 fn slow_motors_with_a_matching_nominal_meet_the_hover_targets() {
     let r = fly(25.0, 25.0);
     let h = hover(&r);
-    assert!(
-        roll_pitch(h) <= 0.1 * DEG,
-        "roll/pitch {} rad",
-        roll_pitch(h)
-    );
-    assert!(torque(h) <= 0.01, "U2/U3 {} N m", torque(h));
-    let rmse = r
-        .metrics
-        .autonomous_tracking_rmse_m
-        .expect("autonomous rows");
-    assert!(rmse <= 0.05, "tracking RMSE {rmse} m");
+    assert_roll_pitch_within(h, 0.1);
+    assert_torque_within(h, 0.01);
+    assert_tracking_within(&r, 0.05);
 }
 
 #[test]
 fn slow_motors_with_a_twice_too_fast_nominal_meet_the_hover_target() {
     let r = fly(25.0, 50.0);
     let h = hover(&r);
-    assert!(
-        roll_pitch(h) <= 0.3 * DEG,
-        "roll/pitch {} rad",
-        roll_pitch(h)
-    );
+    assert_roll_pitch_within(h, 0.3);
 }

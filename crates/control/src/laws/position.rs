@@ -204,6 +204,12 @@ pub struct TiltLimit {
 }
 
 impl TiltLimit {
+    /// No tilt: limit and sine 0 (a stack not configured yet).
+    pub const NONE: TiltLimit = TiltLimit {
+        limit: 0.0,
+        sin_limit: 0.0,
+    };
+
     /// The tilt limit of `limits` ([`tilt_limit`]) and its sine.
     pub fn of(limits: &Limits) -> Self {
         Self::at(tilt_limit(limits))

@@ -45,3 +45,33 @@ pub fn roll_pitch(h: &WindowChattering) -> f64 {
 pub fn torque(h: &WindowChattering) -> f64 {
     h.u_hf_rms[1].max(h.u_hf_rms[2])
 }
+
+/// Asserts that the hover's larger roll/pitch HF RMS is at most `deg` degrees.
+pub fn assert_roll_pitch_within(h: &WindowChattering, deg: f64) {
+    assert!(
+        roll_pitch(h) <= deg * DEG,
+        "roll/pitch {} rad",
+        roll_pitch(h)
+    );
+}
+
+/// Asserts that the hover's larger U2/U3 HF RMS is at most `n_m` N m.
+pub fn assert_torque_within(h: &WindowChattering, n_m: f64) {
+    assert!(torque(h) <= n_m, "U2/U3 {} N m", torque(h));
+}
+
+/// Asserts that every rotor speed's hover HF RMS is at most `rads` rad/s.
+pub fn assert_rotors_within(h: &WindowChattering, rads: f64) {
+    for (i, &w) in h.rotor_speed_hf_rms_rads.iter().enumerate() {
+        assert!(w <= rads, "rotor {} HF RMS {w} rad/s", i + 1);
+    }
+}
+
+/// Asserts that the run's autonomous tracking RMSE is at most `m` metres.
+pub fn assert_tracking_within(r: &RunResult, m: f64) {
+    let rmse = r
+        .metrics
+        .autonomous_tracking_rmse_m
+        .expect("autonomous rows");
+    assert!(rmse <= m, "tracking RMSE {rmse} m");
+}
