@@ -372,6 +372,7 @@ fn run_flown(
                     log_every: 1,
                     progress: Some(&mut on_progress),
                     stop_when_landed: args.stop_when_landed,
+                    lean: false,
                 },
             )
         };

@@ -266,7 +266,8 @@ pub struct MetricsAccumulator {
     hold_max: f64,
     wind: Vec<WindState>,
     saturated_rows: u64,
-    chattering: ChatteringAccumulator,
+    /// `None` after [`MetricsAccumulator::drop_chattering`].
+    chattering: Option<ChatteringAccumulator>,
     /// The controller's switch records, in order.
     records: Vec<SwitchRecord>,
     /// For each entry of `metrics.switches`, the index of its record in `records`, if any.
@@ -317,11 +318,18 @@ impl MetricsAccumulator {
                 })
                 .collect(),
             saturated_rows: 0,
-            chattering: ChatteringAccumulator::new(dt_s),
+            chattering: Some(ChatteringAccumulator::new(dt_s)),
             records: Vec::with_capacity(64),
             record_of_switch: Vec::with_capacity(64),
             records_dropped: 0,
         }
+    }
+
+    /// Stops measuring chattering: `Metrics::chattering` stays empty (no windows), and each row
+    /// costs about 400 instructions less (the 251-sample moving average of 11 signals). For
+    /// callers that do not read it: a campaign's runs.
+    pub fn drop_chattering(&mut self) {
+        self.chattering = None;
     }
 
     /// The same accumulator with room for `n` switches reserved up front, so that recording
@@ -543,7 +551,9 @@ impl MetricsAccumulator {
             }
         }
 
-        self.chattering.observe(row);
+        if let Some(c) = self.chattering.as_mut() {
+            c.observe(row);
+        }
         self.prev = Some(PrevRow {
             t: row.t,
             mode: row.mode,
@@ -610,7 +620,10 @@ impl MetricsAccumulator {
         } else {
             None
         };
-        m.chattering = self.chattering.finish();
+        m.chattering = self
+            .chattering
+            .map(ChatteringAccumulator::finish)
+            .unwrap_or_default();
         (self.metrics, self.records, self.records_dropped)
     }
 }

@@ -240,6 +240,9 @@ pub fn run_traced(
     let options = RunOptions {
         log_every: if keep { 1 } else { grid.stride as usize },
         progress: None,
+        // A run's record and trace read neither the sensor samples nor the chattering; a kept
+        // log gets full rows.
+        lean: !keep,
         ..Default::default()
     };
     let r = run_with_sensors(scenario, &mut sensors, &mut sink, options);
