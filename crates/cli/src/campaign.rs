@@ -185,7 +185,8 @@ impl LogSink for KeptCsv {
 impl KeptLog for KeptCsv {
     fn finish(mut self: Box<Self>) -> std::io::Result<()> {
         if let Some(s) = self.sink.take() {
-            s.finish()?.sync_all()?;
+            // Closed, not fsynced (see `AtomicFile::commit`).
+            drop(s.finish()?);
         }
         match self.file.take() {
             Some(f) => f

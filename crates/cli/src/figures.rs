@@ -824,10 +824,15 @@ fn clear_offset(
     };
     let score = |offset: (i32, i32)| {
         let b = label_box(p, offset, text, px);
-        let clearance = track
-            .iter()
-            .map(|&q| dist(&b, q))
-            .fold(f64::INFINITY, f64::min);
+        // The nearest track point; a distance is never NaN nor below 0, so the search stops
+        // at the first point inside the box (the same minimum as over the whole track).
+        let mut clearance = f64::INFINITY;
+        for &q in track {
+            clearance = clearance.min(dist(&b, q));
+            if clearance == 0.0 {
+                break;
+            }
+        }
         let clash = placed.iter().filter(|o| overlap(&b, o)).count() as f64;
         clearance.min(CAP) - 100.0 * clash
     };

@@ -19,8 +19,10 @@ use std::thread::{Scope, ScopedJoinHandle};
 use anyhow::{anyhow, Result};
 use supertwist_sim::{LogRow, LogSink};
 
-/// Rows per chunk handed to the writer thread.
-pub const CHUNK_ROWS: usize = 1024;
+/// Rows per chunk handed to the writer thread: 128 (144 KB of 1,152-byte rows). Every chunk's
+/// pages are first touched by the simulation's thread, so the pool is kept small: at 1,024 rows
+/// the pool's 8 MB cost the simulation 2,000 page faults per log.
+pub const CHUNK_ROWS: usize = 128;
 
 /// Full chunks that may wait for the writer before the simulation waits.
 pub const QUEUED_CHUNKS: usize = 4;
@@ -40,22 +42,25 @@ pub struct ThreadedSink {
     pool: Receiver<Vec<LogRow>>,
 }
 
-/// The writer thread, to [`Writer::join`] once its [`ThreadedSink`] is finished.
-pub struct Writer<'scope> {
-    handle: ScopedJoinHandle<'scope, Result<()>>,
+/// The writer thread, to [`Writer::join`] once its [`ThreadedSink`] is finished; `T` is what
+/// its finish step returns.
+pub struct Writer<'scope, T = ()> {
+    handle: ScopedJoinHandle<'scope, Result<T>>,
 }
 
 /// Starts a writer thread named `name` in `scope` that records into `sink`, then, once the
-/// [`ThreadedSink`] returned with it is finished, calls `finish(sink)` there (to flush, sync and
-/// commit the file). Errors if the system cannot start a thread.
-pub fn spawn<'scope, 'env, S>(
+/// [`ThreadedSink`] returned with it is finished, calls `finish(sink)` there (to flush and
+/// commit the file), whose value [`Writer::join`] returns. Errors if the system cannot start a
+/// thread.
+pub fn spawn<'scope, 'env, S, T>(
     scope: &'scope Scope<'scope, 'env>,
     name: &str,
     mut sink: S,
-    finish: impl FnOnce(S) -> Result<()> + Send + 'scope,
-) -> Result<(ThreadedSink, Writer<'scope>)>
+    finish: impl FnOnce(S) -> Result<T> + Send + 'scope,
+) -> Result<(ThreadedSink, Writer<'scope, T>)>
 where
     S: LogSink + Send + 'scope,
+    T: Send + 'scope,
 {
     // Every chunk in use: one filling, QUEUED_CHUNKS queued, one being written, one spare.
     let chunks = QUEUED_CHUNKS + 3;
@@ -65,13 +70,11 @@ where
         // The pool holds every chunk; try_send cannot fail on a channel of that capacity.
         let _ = to_pool.try_send(Vec::with_capacity(CHUNK_ROWS));
     }
-    let work = move || -> Result<()> {
+    let work = move || -> Result<T> {
         for message in from_sim {
             match message {
                 Message::Rows(mut rows) => {
-                    for row in &rows {
-                        sink.record(row)?;
-                    }
+                    sink.record_all(&rows)?;
                     rows.clear();
                     // The pool has room for every chunk; if the simulation is gone, drop it.
                     let _ = to_pool.try_send(rows);
@@ -133,9 +136,10 @@ impl LogSink for ThreadedSink {
     }
 }
 
-impl Writer<'_> {
-    /// Waits for the writer thread: its error, if writing or finishing failed.
-    pub fn join(self) -> Result<()> {
+impl<T> Writer<'_, T> {
+    /// Waits for the writer thread: the value of its finish step, or its error, if writing or
+    /// finishing failed.
+    pub fn join(self) -> Result<T> {
         self.handle
             .join()
             .map_err(|_| anyhow!("the log writer thread panicked"))?

@@ -183,8 +183,8 @@ pub fn ulog_config(scenario: &Scenario) -> UlogConfig {
 
 /// Streams each row and record to the CSV and the ULog sinks.
 struct BothSinks<'a> {
-    csv: &'a mut dyn LogSink,
-    ulog: &'a mut dyn LogSink,
+    /// The logs thread's sink ([`Logs`] on the other side).
+    logs: &'a mut dyn LogSink,
     /// Figure 8's capture of the hover, when the run flies what figure 8's second flight would.
     hover: Option<&'a mut HoverCapture>,
 }
@@ -194,12 +194,35 @@ impl LogSink for BothSinks<'_> {
         if let Some(h) = self.hover.as_mut() {
             h.observe(row);
         }
-        self.csv.record(row)?;
-        self.ulog.record(row)
+        self.logs.record(row)
     }
 
     fn event(&mut self, t_s: f64, text: &str) -> std::io::Result<()> {
-        self.csv.event(t_s, text)?;
+        self.logs.event(t_s, text)
+    }
+}
+
+/// What the logs thread records into: every row to the tee (log.csv, the figures' copy), then
+/// to log.ulg; every event to both.
+struct Logs<U> {
+    tee: TeeSink<pipeline::ThreadedSink>,
+    ulog: U,
+}
+
+impl<U: LogSink> LogSink for Logs<U> {
+    fn record(&mut self, row: &LogRow) -> std::io::Result<()> {
+        self.tee.record(row)?;
+        self.ulog.record(row)
+    }
+
+    fn record_all(&mut self, rows: &[LogRow]) -> std::io::Result<()> {
+        // The two sinks are independent: each takes the whole batch in turn.
+        self.tee.record_all(rows)?;
+        self.ulog.record_all(rows)
+    }
+
+    fn event(&mut self, t_s: f64, text: &str) -> std::io::Result<()> {
+        self.tee.event(t_s, text)?;
         self.ulog.event(t_s, text)
     }
 }
@@ -338,31 +361,42 @@ fn run_flown(
         } else {
             None
         };
-        let (mut csv, csv_writer) = pipeline::spawn(scope, "log.csv", csv, move |csv| {
-            let file = csv.finish()?;
-            file.sync_all()?;
+        // The simulation's thread hands every row to one writer thread ("logs"), which writes
+        // log.ulg (decimated by its own per-topic rates) and passes each row to the tee: the
+        // tee keeps the figures' copy and forwards every `log_every`-th row to the log.csv
+        // thread. The copy's 23 MB are thus first touched off the simulation's thread, whose
+        // page faults they were. (Closed, not fsynced: see `AtomicFile::commit`.)
+        let (csv, csv_writer) = pipeline::spawn(scope, "log.csv", csv, move |csv| {
+            drop(csv.finish()?);
             log_file.commit()
         })?;
-        let (mut ulog, ulog_writer) = pipeline::spawn(scope, "log.ulg", ulog, move |ulog| {
-            let file = ulog.finish()?.into_inner().map_err(|e| e.into_error())?;
-            file.sync_all()?;
-            ulog_file.commit()
+        let logs = Logs {
+            tee: TeeSink::new(
+                csv,
+                args.log_every,
+                scenario.duration_s(),
+                DEFAULT_MEMORY_ROWS,
+            ),
+            ulog,
+        };
+        let (mut logs, logs_writer) = pipeline::spawn(scope, "logs", logs, move |logs| {
+            let Logs { mut tee, ulog } = logs;
+            // Sending to log.csv fails only if its writer stopped, whose own error then comes
+            // from its join; log.ulg is finished whatever happened to log.csv.
+            let tee_finished = tee.finish();
+            let log_rows = tee.rows_forwarded();
+            let (rows, csv) = tee.into_parts();
+            let sent = tee_finished.and(csv.finish());
+            drop(ulog.finish()?.into_inner().map_err(|e| e.into_error())?);
+            ulog_file.commit()?;
+            Ok((rows, log_rows, sent))
         })?;
-        // log.csv gets every `log_every`-th row (through the tee, which keeps the figures'
-        // copy); log.ulg every row, decimated by its own per-topic rates.
-        let mut tee = TeeSink::new(
-            &mut csv,
-            args.log_every,
-            scenario.duration_s(),
-            DEFAULT_MEMORY_ROWS,
-        );
         let mut progress = Progress::new(args.progress, &scenario.name);
         let mut on_progress = |t: f64, d: f64| progress.update(t, d);
         let mut hover_capture = reuse_hover.then(HoverCapture::new);
         let flown = {
             let mut both = BothSinks {
-                csv: &mut tee,
-                ulog: &mut ulog,
+                logs: &mut logs,
                 hover: hover_capture.as_mut(),
             };
             fly(
@@ -378,12 +412,13 @@ fn run_flown(
         };
         progress.finish();
         let (result, extra) = flown?;
-        let tee_finished = tee.finish();
-        let log_rows = tee.rows_forwarded();
-        let rows = tee.into_rows();
-        // Close both channels; the writers finish in the background. A failure to send shows
+        // Close the channel; the logs thread writes what is queued, finishes log.ulg and hands
+        // back the figures' copy (log.csv finishes in the background). A failure to send shows
         // as the writer's own error, from join.
-        let sent = (tee_finished, csv.finish(), ulog.finish());
+        let sent_logs = logs.finish();
+        let (rows, log_rows, sent_csv) = logs_writer
+            .join()
+            .with_context(|| format!("cannot write {}", ulog_path.display()))?;
 
         // Figures, scenario.toml and the report, while the logs are finished.
         let switches: Vec<f64> = result.switches.iter().map(|s| s.t_s).collect();
@@ -469,14 +504,8 @@ fn run_flown(
         csv_writer
             .join()
             .with_context(|| format!("cannot write {}", log_path.display()))?;
-        ulog_writer
-            .join()
-            .with_context(|| format!("cannot write {}", ulog_path.display()))?;
-        sent.0
-            .and(sent.1)
-            .with_context(|| format!("cannot write {}", log_path.display()))?;
-        sent.2
-            .with_context(|| format!("cannot write {}", ulog_path.display()))?;
+        sent_csv.with_context(|| format!("cannot write {}", log_path.display()))?;
+        sent_logs.with_context(|| format!("cannot write {}", ulog_path.display()))?;
 
         let total_wall_s = start.elapsed().as_secs_f64();
         summary["total_wall_s"] = json!(total_wall_s);

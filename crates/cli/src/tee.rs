@@ -14,9 +14,9 @@ use supertwist_sim::{LogRow, LogSink};
 /// forest-fire mission), enough for the figures' min/max decimation to keep peaks.
 pub const DEFAULT_MEMORY_ROWS: usize = 20_000;
 
-/// The tee (see the module documentation).
-pub struct TeeSink<'a> {
-    inner: &'a mut dyn LogSink,
+/// The tee (see the module documentation), forwarding to the sink `S`.
+pub struct TeeSink<S> {
+    inner: S,
     csv_every: usize,
     seen: u64,
     interval_s: f64,
@@ -28,15 +28,10 @@ pub struct TeeSink<'a> {
     forwarded: u64,
 }
 
-impl<'a> TeeSink<'a> {
+impl<S: LogSink> TeeSink<S> {
     /// A tee that forwards one row in `csv_every` (≥ 1; 0 is taken as 1) to `inner`, and keeps
     /// up to `max_rows` (≥ 2) rows spread over `duration_s` seconds of simulated time.
-    pub fn new(
-        inner: &'a mut dyn LogSink,
-        csv_every: usize,
-        duration_s: f64,
-        max_rows: usize,
-    ) -> Self {
+    pub fn new(inner: S, csv_every: usize, duration_s: f64, max_rows: usize) -> Self {
         let max_rows = max_rows.max(2);
         let duration_s = if duration_s.is_finite() && duration_s > 0.0 {
             duration_s
@@ -79,7 +74,12 @@ impl<'a> TeeSink<'a> {
     }
 
     /// The rows kept for the figures, in time order, ending with the last row seen.
-    pub fn into_rows(mut self) -> Vec<LogRow> {
+    pub fn into_rows(self) -> Vec<LogRow> {
+        self.into_parts().0
+    }
+
+    /// The rows of [`TeeSink::into_rows`] and the inner sink.
+    pub fn into_parts(mut self) -> (Vec<LogRow>, S) {
         if let (Some(last), false) = (self.last, self.last_kept) {
             if self.rows.len() < self.rows.capacity() {
                 self.rows.push(last);
@@ -87,15 +87,15 @@ impl<'a> TeeSink<'a> {
                 *end = last;
             }
         }
-        self.rows
+        (self.rows, self.inner)
     }
 }
 
-impl LogSink for TeeSink<'_> {
-    fn record(&mut self, row: &LogRow) -> io::Result<()> {
+impl<S: LogSink> TeeSink<S> {
+    /// [`LogSink::record`] but for the copy of the last row seen, which the caller makes.
+    fn take(&mut self, row: &LogRow) -> io::Result<()> {
         let forward = self.seen.is_multiple_of(self.csv_every as u64);
         self.seen += 1;
-        self.last = Some(*row);
         self.last_kept = false;
         // Keep one row per interval; the tolerance absorbs round-off in t = n·dt.
         if row.t + 1e-9 >= self.next_keep_t && self.rows.len() + 1 < self.rows.capacity() {
@@ -116,6 +116,29 @@ impl LogSink for TeeSink<'_> {
             self.inner.record(row)?;
             self.forwarded += 1;
         }
+        Ok(())
+    }
+}
+
+impl<S: LogSink> LogSink for TeeSink<S> {
+    fn record(&mut self, row: &LogRow) -> io::Result<()> {
+        self.last = Some(*row);
+        self.take(row)
+    }
+
+    /// As [`LogSink::record`] of each row, with one copy of the last row per batch.
+    fn record_all(&mut self, rows: &[LogRow]) -> io::Result<()> {
+        let Some(last) = rows.last() else {
+            return Ok(());
+        };
+        for (i, row) in rows.iter().enumerate() {
+            if let Err(e) = self.take(row) {
+                // What record would have left: this row as the last one seen.
+                self.last = Some(rows[i]);
+                return Err(e);
+            }
+        }
+        self.last = Some(*last);
         Ok(())
     }
 
@@ -141,14 +164,14 @@ mod tests {
 
     #[test]
     fn forwards_every_nth_row_starting_with_the_first() {
-        let mut inner = MemorySink::with_capacity(100);
-        let mut tee = TeeSink::new(&mut inner, 3, 1.0, 100);
+        let inner = MemorySink::with_capacity(100);
+        let mut tee = TeeSink::new(inner, 3, 1.0, 100);
         for i in 0..10 {
             tee.record(&row(i as f64 * 1e-3)).unwrap();
         }
         assert_eq!(tee.rows_seen(), 10);
         assert_eq!(tee.rows_forwarded(), 4);
-        drop(tee);
+        let (_, inner) = tee.into_parts();
         let steps: Vec<i64> = inner
             .rows
             .iter()
@@ -159,9 +182,8 @@ mod tests {
 
     #[test]
     fn keeps_a_bounded_evenly_spread_copy_ending_at_the_last_row() {
-        let mut inner = supertwist_sim::NullSink;
         let max = 102;
-        let mut tee = TeeSink::new(&mut inner, 1, 10.0, max);
+        let mut tee = TeeSink::new(supertwist_sim::NullSink, 1, 10.0, max);
         let n = 10_001; // 0..=10 s at 1 ms
         for i in 0..n {
             tee.record(&row(i as f64 * 1e-3)).unwrap();
@@ -180,12 +202,37 @@ mod tests {
 
     #[test]
     fn a_run_that_stops_early_still_ends_with_its_last_row() {
-        let mut inner = supertwist_sim::NullSink;
-        let mut tee = TeeSink::new(&mut inner, 1, 10.0, 12);
+        let mut tee = TeeSink::new(supertwist_sim::NullSink, 1, 10.0, 12);
         for i in 0..1234 {
             tee.record(&row(i as f64 * 1e-3)).unwrap();
         }
         let rows = tee.into_rows();
         assert!((rows.last().unwrap().t - 1.233).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rows_recorded_in_batches_keep_and_forward_the_same_rows() {
+        let rows: Vec<LogRow> = (0..1234).map(|i| row(i as f64 * 1e-3)).collect();
+        let steps = |rows: &[LogRow]| -> Vec<i64> {
+            rows.iter().map(|r| (r.t * 1e3).round() as i64).collect()
+        };
+        let mut one = TeeSink::new(MemorySink::with_capacity(2000), 7, 1.234, 50);
+        for r in &rows {
+            one.record(r).unwrap();
+        }
+        let mut batched = TeeSink::new(MemorySink::with_capacity(2000), 7, 1.234, 50);
+        for chunk in rows.chunks(128) {
+            batched.record_all(chunk).unwrap();
+        }
+        for tee in [&mut one, &mut batched] {
+            tee.finish().unwrap();
+        }
+        assert_eq!(one.rows_forwarded(), batched.rows_forwarded());
+        let ((kept_1, inner_1), (kept_b, inner_b)) = (one.into_parts(), batched.into_parts());
+        assert_eq!(steps(&kept_1), steps(&kept_b));
+        assert_eq!(steps(&inner_1.rows), steps(&inner_b.rows));
+        // The last row (1233, not a multiple of 7) is forwarded by finish and kept last.
+        assert_eq!(steps(&inner_b.rows).last(), Some(&1233));
+        assert_eq!(steps(&kept_b).last(), Some(&1233));
     }
 }

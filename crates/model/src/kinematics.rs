@@ -7,9 +7,13 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 /// R(Θ) of eq. (1): the body-to-world rotation for Euler angles `euler` = (φ, θ, ψ), rad.
 pub fn rotation(euler: &Vector3<f64>) -> Matrix3<f64> {
-    let (sf, cf) = euler.x.sin_cos();
-    let (st, ct) = euler.y.sin_cos();
-    let (sp, cp) = euler.z.sin_cos();
+    rotation_of_sin_cos([euler.x.sin_cos(), euler.y.sin_cos(), euler.z.sin_cos()])
+}
+
+/// [`rotation`] from the (sin, cos) pairs of φ, θ, ψ (as `f64::sin_cos` gives them), for a
+/// caller that has them already: the same matrix, bit for bit.
+pub fn rotation_of_sin_cos(sin_cos: [(f64, f64); 3]) -> Matrix3<f64> {
+    let [(sf, cf), (st, ct), (sp, cp)] = sin_cos;
     Matrix3::new(
         cp * ct,
         cp * st * sf - sp * cf,

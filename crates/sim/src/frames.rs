@@ -123,8 +123,13 @@ pub fn quat_ned_from_euler_enu(euler: V3) -> [f64; 4] {
 /// Body rates Ω = (p, q, r) in FLU of the Euler angles and Euler-angle rates, rad/s:
 /// Ω = M(Θ) Θ̇ with M of eq. (2).
 pub fn body_rates_flu(euler: V3, euler_rate: V3) -> V3 {
-    let (sphi, cphi) = euler[0].sin_cos();
-    let (sth, cth) = euler[1].sin_cos();
+    body_rates_flu_of_sin_cos(euler[0].sin_cos(), euler[1].sin_cos(), euler_rate)
+}
+
+/// [`body_rates_flu`] from the (sin, cos) pairs of φ and θ (as `f64::sin_cos` gives them), for
+/// a caller that has them already: the same rates, bit for bit.
+pub fn body_rates_flu_of_sin_cos(phi: (f64, f64), theta: (f64, f64), euler_rate: V3) -> V3 {
+    let ((sphi, cphi), (sth, cth)) = (phi, theta);
     [
         euler_rate[0] - sth * euler_rate[2],
         cphi * euler_rate[1] + cth * sphi * euler_rate[2],

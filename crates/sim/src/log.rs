@@ -447,6 +447,13 @@ pub trait LogSink {
         let _ = (t_s, text);
         Ok(())
     }
+
+    /// Receives consecutive rows at once, as [`LogSink::record`] of each in order (the default).
+    /// A sink that keeps a copy of the latest row can take it once per batch: a writer thread
+    /// hands its sink the rows in chunks.
+    fn record_all(&mut self, rows: &[LogRow]) -> std::io::Result<()> {
+        rows.iter().try_for_each(|row| self.record(row))
+    }
 }
 
 /// A sink that drops every row (benchmarks, campaigns).

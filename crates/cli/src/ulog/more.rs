@@ -117,15 +117,16 @@ struct Previous {
     t: f64,
     /// Velocity, m/s, ENU.
     vel: [f64; 3],
-    /// Euler angles, rad.
-    euler: [f64; 3],
     /// Body rates, rad/s, FRD.
     rates_frd: [f64; 3],
+    /// (sin, cos) of the Euler angles.
+    sin_cos: [(f64, f64); 3],
 }
 
-/// R(Θ)ᵀ v (eq. 1): a world (ENU) vector in the body frame (FLU).
-fn to_body(e: [f64; 3], v: [f64; 3]) -> [f64; 3] {
-    let r = supertwist_model::kinematics::rotation(&e.into());
+/// R(Θ)ᵀ v (eq. 1): a world (ENU) vector in the body frame (FLU), from the (sin, cos) pairs of
+/// the Euler angles Θ.
+fn to_body(sin_cos: [(f64, f64); 3], v: [f64; 3]) -> [f64; 3] {
+    let r = supertwist_model::kinematics::rotation_of_sin_cos(sin_cos);
     [0, 1, 2].map(|j| r[(0, j)] * v[0] + r[(1, j)] * v[1] + r[(2, j)] * v[2])
 }
 
@@ -138,25 +139,40 @@ pub fn isa(h: f64) -> (f64, f64, f64) {
 }
 
 impl Derived {
+    /// The body rates of `row` (FRD, rad/s): those [`Derived::observe`] took of it.
+    fn rates_frd(&self, row: &LogRow) -> [f64; 3] {
+        match self.prev {
+            Some(p) if p.t == row.t => p.rates_frd,
+            _ => frames::body_rates_frd(row.euler, row.euler_rate),
+        }
+    }
+
     /// Takes in the next row (before its topics are written).
     pub fn observe(&mut self, row: &LogRow, gravity: f64) {
-        let w = frames::body_rates_frd(row.euler, row.euler_rate);
+        // Each row's angles are taken sin and cos of once: for its body rates here, and for
+        // the specific force of the next row (in the body frame of this one).
+        let sin_cos = row.euler.map(f64::sin_cos);
+        let w = frames::flu_to_frd(frames::body_rates_flu_of_sin_cos(
+            sin_cos[0],
+            sin_cos[1],
+            row.euler_rate,
+        ));
         if let Some(p) = self.prev {
             let dt = row.t - p.t;
             if dt > 0.0 {
                 let a = [0, 1, 2].map(|k| (row.vel[k] - p.vel[k]) / dt);
-                self.accel_flu = to_body(p.euler, [a[0], a[1], a[2] + gravity]);
+                self.accel_flu = to_body(p.sin_cos, [a[0], a[1], a[2] + gravity]);
                 self.ang_acc_frd = [0, 1, 2].map(|k| (w[k] - p.rates_frd[k]) / dt);
                 self.dt_s = dt;
             }
         } else {
-            self.accel_flu = to_body(row.euler, [0.0, 0.0, gravity]);
+            self.accel_flu = to_body(sin_cos, [0.0, 0.0, gravity]);
         }
         self.prev = Some(Previous {
             t: row.t,
             vel: row.vel,
-            euler: row.euler,
             rates_frd: w,
+            sin_cos,
         });
         self.observe_imu(row, w);
     }
@@ -345,7 +361,7 @@ impl<W: Write> UlogSink<W> {
                     (frames::flu_to_frd(s.gyro), frames::flu_to_frd(s.accel))
                 } else {
                     (
-                        frames::body_rates_frd(row.euler, row.euler_rate),
+                        self.derived.rates_frd(row),
                         frames::flu_to_frd(self.derived.accel_flu),
                     )
                 };
@@ -397,7 +413,10 @@ impl<W: Write> UlogSink<W> {
                 let (sample_t, flu) = if s.mag_t.is_finite() {
                     (s.mag_t, s.mag)
                 } else {
-                    (row.t, to_body(row.euler, self.cfg.mag_field_ut))
+                    (
+                        row.t,
+                        to_body(row.euler.map(f64::sin_cos), self.cfg.mag_field_ut),
+                    )
                 };
                 self.derived.mag_written = Some(micros(sample_t));
                 let ga = frames::flu_to_frd(flu).map(|b| b / 100.0);

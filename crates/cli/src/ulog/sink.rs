@@ -639,11 +639,11 @@ pub fn event_level(text: &str) -> LogLevel {
     }
 }
 
-impl<W: Write> LogSink for UlogSink<W> {
-    fn record(&mut self, row: &LogRow) -> io::Result<()> {
+impl<W: Write> UlogSink<W> {
+    /// [`LogSink::record`] but for the copy of the last row, which the caller makes.
+    fn take(&mut self, row: &LogRow) -> io::Result<()> {
         let t_us = micros(row.t);
         self.derived.observe(row, self.cfg.gravity_mps2);
-        self.last_row = Some(*row);
         self.battery.update(row);
         if self.status.mode != Some(row.mode) {
             self.status.mode = Some(row.mode);
@@ -669,6 +669,28 @@ impl<W: Write> LogSink for UlogSink<W> {
                 self.write_topic(id, row, t_us)?;
             }
         }
+        Ok(())
+    }
+}
+
+impl<W: Write> LogSink for UlogSink<W> {
+    fn record(&mut self, row: &LogRow) -> io::Result<()> {
+        self.last_row = Some(*row);
+        self.take(row)
+    }
+
+    /// As [`LogSink::record`] of each row, with one copy of the last row per batch.
+    fn record_all(&mut self, rows: &[LogRow]) -> io::Result<()> {
+        let Some(last) = rows.last() else {
+            return Ok(());
+        };
+        for (i, row) in rows.iter().enumerate() {
+            if let Err(e) = self.take(row) {
+                self.last_row = Some(rows[i]);
+                return Err(e);
+            }
+        }
+        self.last_row = Some(*last);
         Ok(())
     }
 

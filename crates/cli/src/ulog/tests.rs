@@ -504,3 +504,32 @@ fn isa_gives_sea_level_pressure_and_density() {
     let (p1000, ..) = more::isa(1000.0);
     assert!((p1000 - 89_875.0).abs() < 10.0, "{p1000}");
 }
+
+#[test]
+fn rows_recorded_in_batches_write_the_same_log_as_one_by_one() {
+    // A changing flight: rates, a switch and the last row's topics written at the finish.
+    let row = |k: usize| {
+        let t = k as f64 * 1e-3;
+        LogRow {
+            mode: if k < 700 {
+                FlightMode::GpsFixed
+            } else {
+                FlightMode::Autonomous
+            },
+            euler: [0.1 * t.sin(), -0.05 * t, 1.0 + 0.2 * t],
+            euler_rate: [0.1 * t.cos(), -0.05, 0.2],
+            vel: [t, -t, 0.5 * t],
+            ..hover_row(t)
+        }
+    };
+    let rows: Vec<LogRow> = (0..=1234).map(row).collect();
+    let mut one = sink();
+    for r in &rows {
+        one.record(r).unwrap();
+    }
+    let mut batched = sink();
+    for chunk in rows.chunks(100) {
+        batched.record_all(chunk).unwrap();
+    }
+    assert_eq!(one.finish().unwrap(), batched.finish().unwrap());
+}
