@@ -1,6 +1,7 @@
 //! A log sink that streams to a CSV sink and keeps a decimated copy in memory for the figures.
 //!
-//! The engine records every plant step into a [`TeeSink`]. It forwards every `csv_every`-th row
+//! Every plant step's row goes into a [`TeeSink`] (in `supertwist run`, on the logs thread,
+//! which also writes log.ulg). It forwards every `csv_every`-th row
 //! (the `--log-every N` option) to the inner sink, and keeps at most `max_rows` rows in a
 //! pre-sized `Vec`, one per `duration / max_rows` seconds of simulated time, plus the last row
 //! seen (so that the figures of a failed run end where the flight ended). Nothing is allocated
