@@ -106,6 +106,8 @@ pub fn capture(scenario: &Scenario, law: AttitudeLaw, cancel: &AtomicBool) -> Ho
     let Ok(mut sim) = Simulation::new(&s) else {
         return c;
     };
+    // The capture reads the rows' mode, U and attitude: no sensor samples, no chattering.
+    sim.lean();
     loop {
         c.observe(sim.row());
         if c.done || sim.is_finished() {
@@ -147,7 +149,11 @@ fn fly(scenario: &Scenario, law: AttitudeLaw, t0: f64, t1: f64) -> Vec<(f64, f64
         t1,
         rows: Vec::with_capacity(((t1 - t0) / scenario.sim.dt_s) as usize + 2),
     };
-    run(&s, &mut w, RunOptions::default());
+    let lean = RunOptions {
+        lean: true,
+        ..RunOptions::default()
+    };
+    run(&s, &mut w, lean);
     w.rows
 }
 

@@ -416,9 +416,16 @@ fn run_flown(
         // back the figures' copy (log.csv finishes in the background). A failure to send shows
         // as the writer's own error, from join.
         let sent_logs = logs.finish();
-        let (rows, log_rows, sent_csv) = logs_writer
-            .join()
-            .with_context(|| format!("cannot write {}", ulog_path.display()))?;
+        let (rows, log_rows, sent_csv) = match logs_writer.join() {
+            Ok(done) => done,
+            Err(e) => {
+                // A log.csv writer that stopped stops the logs thread too: its own error first.
+                csv_writer
+                    .join()
+                    .with_context(|| format!("cannot write {}", log_path.display()))?;
+                return Err(e).with_context(|| format!("cannot write {}", ulog_path.display()));
+            }
+        };
 
         // Figures, scenario.toml and the report, while the logs are finished.
         let switches: Vec<f64> = result.switches.iter().map(|s| s.t_s).collect();
