@@ -96,6 +96,21 @@ where
     Ok((sink, Writer { handle }))
 }
 
+/// Runs `take` on `rows` in order, up to its first error: that error (or `Ok`), and the last
+/// row taken (the failing one on an error). For a sink's [`LogSink::record_all`] that keeps a
+/// copy of the latest row: it copies that one row per batch instead of every row.
+pub fn take_each(
+    rows: &[LogRow],
+    mut take: impl FnMut(&LogRow) -> io::Result<()>,
+) -> (io::Result<()>, Option<&LogRow>) {
+    for row in rows {
+        if let Err(e) = take(row) {
+            return (Err(e), Some(row));
+        }
+    }
+    (Ok(()), rows.last())
+}
+
 fn writer_stopped() -> io::Error {
     io::Error::other("the log writer stopped (its error is reported when the run ends)")
 }

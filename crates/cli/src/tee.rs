@@ -129,18 +129,11 @@ impl<S: LogSink> LogSink for TeeSink<S> {
 
     /// As [`LogSink::record`] of each row, with one copy of the last row per batch.
     fn record_all(&mut self, rows: &[LogRow]) -> io::Result<()> {
-        let Some(last) = rows.last() else {
-            return Ok(());
-        };
-        for (i, row) in rows.iter().enumerate() {
-            if let Err(e) = self.take(row) {
-                // What record would have left: this row as the last one seen.
-                self.last = Some(rows[i]);
-                return Err(e);
-            }
+        let (result, last) = crate::pipeline::take_each(rows, |row| self.take(row));
+        if let Some(last) = last {
+            self.last = Some(*last);
         }
-        self.last = Some(*last);
-        Ok(())
+        result
     }
 
     /// Every record goes to the inner sink, whatever the row stride.

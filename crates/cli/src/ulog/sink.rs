@@ -681,17 +681,11 @@ impl<W: Write> LogSink for UlogSink<W> {
 
     /// As [`LogSink::record`] of each row, with one copy of the last row per batch.
     fn record_all(&mut self, rows: &[LogRow]) -> io::Result<()> {
-        let Some(last) = rows.last() else {
-            return Ok(());
-        };
-        for (i, row) in rows.iter().enumerate() {
-            if let Err(e) = self.take(row) {
-                self.last_row = Some(rows[i]);
-                return Err(e);
-            }
+        let (result, last) = crate::pipeline::take_each(rows, |row| self.take(row));
+        if let Some(last) = last {
+            self.last_row = Some(*last);
         }
-        self.last_row = Some(*last);
-        Ok(())
+        result
     }
 
     fn event(&mut self, t_s: f64, text: &str) -> io::Result<()> {
